@@ -1,0 +1,153 @@
+// The host/GPU contract: included by every .comp file and by the C++ engine.
+// Bindings, push constants, specialization-constant ids, sentinels and the shared structs.
+// std430 layouts: vec4-sized members first, then scalars; tests/test_contract.cpp checks them.
+#ifndef VKSPH_CONTRACT_H
+#define VKSPH_CONTRACT_H
+
+#ifdef __cplusplus
+#include <cstdint>
+namespace vksph::gpu {
+using uint = std::uint32_t;
+struct alignas(16) Float4 { float x, y, z, w; };
+struct alignas(32) Double4 { double x, y, z, w; };
+#define VKSPH_CONST inline constexpr uint
+#else
+#define VKSPH_CONST const uint
+#endif
+
+// Specialization constant ids (layout(constant_id = ...)).
+VKSPH_CONST SPEC_WORKGROUP_SIZE = 0;  // local_size_x
+VKSPH_CONST SPEC_DIMENSION = 1;       // 2 | 3
+VKSPH_CONST SPEC_KERNEL = 2;          // KERNEL_*
+VKSPH_CONST SPEC_EOS = 3;             // EOS_*
+VKSPH_CONST SPEC_VISCOSITY = 4;       // VISCOSITY_*
+VKSPH_CONST SPEC_BOUNDARY = 5;        // BOUNDARY_*
+VKSPH_CONST SPEC_PERIODIC = 6;        // bit a set: axis a is periodic
+
+VKSPH_CONST KERNEL_CUBIC_SPLINE = 0;
+VKSPH_CONST KERNEL_WENDLAND_C2 = 1;
+VKSPH_CONST KERNEL_MULLER2003 = 2;
+VKSPH_CONST EOS_TAIT = 0;
+VKSPH_CONST EOS_LINEAR = 1;
+VKSPH_CONST VISCOSITY_NONE = 0;
+VKSPH_CONST VISCOSITY_LAMINAR = 1;
+VKSPH_CONST VISCOSITY_ARTIFICIAL = 2;
+VKSPH_CONST VISCOSITY_MULLER2003 = 3;
+VKSPH_CONST BOUNDARY_PARTICLES = 0;
+VKSPH_CONST BOUNDARY_REFLECT = 1;
+
+// Sentinels.
+VKSPH_CONST KEY_OUTSIDE = 0xFFFFFFFFu;  // cell key of a particle outside the grid (sorts last)
+VKSPH_CONST CELL_EMPTY = 0xFFFFFFFFu;   // cell_start of an empty cell
+VKSPH_CONST NO_PARTICLE = 0xFFFFFFFFu;  // "no particle" in the guard
+
+// Guard bits (Stats.bad_pass): the pass that produced a non-finite value.
+VKSPH_CONST BAD_DENSITY = 1u;       // compute_density
+VKSPH_CONST BAD_FORCES = 2u;        // compute_forces
+VKSPH_CONST BAD_INTEGRATE = 4u;     // integrate
+
+// Descriptor bindings (one set, one pipeline layout for every pass).
+VKSPH_CONST BINDING_COUNT = 24;
+VKSPH_CONST B_PARAMS = 0;            // SimParams
+VKSPH_CONST B_POSITION = 1;          // real4, w = 1 active / 0 lost
+VKSPH_CONST B_VELOCITY = 2;          // real4
+VKSPH_CONST B_ACCELERATION = 3;      // real4
+VKSPH_CONST B_DENSITY = 4;           // real
+VKSPH_CONST B_PRESSURE = 5;          // real
+VKSPH_CONST B_ID = 6;                // uint stable particle id
+VKSPH_CONST B_POSITION_SORTED = 7;   // reorder target
+VKSPH_CONST B_VELOCITY_SORTED = 8;
+VKSPH_CONST B_ID_SORTED = 9;
+VKSPH_CONST B_CELL_KEY = 10;         // array A: cell key per particle
+VKSPH_CONST B_PAIRS = 11;            // array B: uvec2 (key, index), sorted
+VKSPH_CONST B_CELL_START = 12;       // array C: first sorted index per cell
+VKSPH_CONST B_CELL_END = 13;         // one past the last sorted index per cell
+VKSPH_CONST B_BOUNDARY_POSITION = 14;
+VKSPH_CONST B_BOUNDARY_VOLUME = 15;
+VKSPH_CONST B_BOUNDARY_CELL_START = 16;
+VKSPH_CONST B_BOUNDARY_CELL_END = 17;
+VKSPH_CONST B_STATS = 18;            // Stats
+VKSPH_CONST B_PARTIALS = 19;         // StatsPartial per workgroup
+VKSPH_CONST B_DATA = 20;             // generic primitive input/output (scan, reduce)
+VKSPH_CONST B_BLOCKS = 21;           // generic primitive per-block scratch
+VKSPH_CONST B_EXTRA0 = 22;           // solver-specific (PCISPH)
+VKSPH_CONST B_EXTRA1 = 23;
+
+// Push constants, shared by every pipeline (32 bytes; Vulkan guarantees 128).
+struct Push {
+  uint n;       // element count of the dispatch
+  uint a;       // pass argument (bitonic: block size k)
+  uint b;       // pass argument (bitonic: stride j)
+  uint c;       // pass argument
+  uint dt_lo;   // dt as float64 bits (low, high), used by float64 pipelines
+  uint dt_hi;
+  float dt;     // dt rounded to float32, used by float32 pipelines
+  uint flags;
+};
+
+// Stats block: the one small readback per step. Maxima are float bits (non-negative floats
+// order like uints); the host converts. Cleared at the start of each step.
+struct Stats {
+  uint max_speed2_bits;      // max |v|^2 over active fluid particles (float bits)
+  uint max_accel2_bits;      // max |a|^2
+  uint max_compression_bits; // max(rho/rho0 - 1, 0)
+  uint max_compression_id;   // stable id of that particle
+  float sum_compression;     // sum over active particles (ordered reduction)
+  float kinetic_energy;      // 1/2 sum m v^2
+  float potential_energy;    // -sum m g.x
+  uint active_count;
+  uint lost_count;           // particles inactive (left the domain)
+  uint bad_pass;             // BAD_* bits
+  uint bad_id;               // smallest stable id with a non-finite value
+  uint outside_low[3];       // particles outside the grid per face (min side), this step
+  uint outside_high[3];      // (max side)
+  uint pad0;
+};
+
+// One workgroup's part of the stats reduction (ordered: the final pass sums in group order).
+struct StatsPartial {
+  uint max_speed2_bits;
+  uint max_accel2_bits;
+  uint max_compression_bits;
+  uint max_compression_id;
+  float sum_compression;
+  float kinetic_energy;
+  float potential_energy;
+  uint active_count;
+};
+
+// Scene constants of a run (the model), std430. REAL / REAL4 are float/Float4 or double/Double4.
+#define VKSPH_SIM_PARAMS_FIELDS(REAL, REAL4)                                                     \
+  REAL4 domain_min;     /* fluid domain [m] */                                                   \
+  REAL4 domain_max;                                                                              \
+  REAL4 grid_min;       /* neighbour grid origin [m] (domain extended by the wall layers) */     \
+  REAL4 cell_size;      /* per axis, >= support radius */                                        \
+  REAL4 gravity;        /* [m/s^2] */                                                            \
+  REAL support;         /* kernel support radius H [m] */                                        \
+  REAL kernel_norm;     /* W normalisation for the chosen kernel and dimension */                \
+  REAL kernel_grad_norm;/* grad W normalisation */                                               \
+  REAL kernel_lap_norm; /* Laplacian normalisation (Muller 2003 viscosity kernel) */             \
+  REAL mass;            /* fluid particle mass [kg] */                                           \
+  REAL rest_density;    /* rho0 [kg/m^3] */                                                      \
+  REAL eos_stiffness;   /* Tait B = rho0 c^2 / 7, or linear k = c^2 */                           \
+  REAL speed_of_sound;  /* c [m/s] */                                                            \
+  REAL viscosity;       /* kinematic nu [m^2/s] */                                               \
+  REAL artificial_alpha;                                                                         \
+  REAL restitution;                                                                              \
+  REAL boundary_volume; /* Akinci 2012 volume of a wall particle on the fluid lattice [m^d] */   \
+  uint grid_dim_x;                                                                               \
+  uint grid_dim_y;                                                                               \
+  uint grid_dim_z;                                                                               \
+  uint cell_count;                                                                               \
+  uint fluid_count;                                                                              \
+  uint boundary_count;                                                                           \
+  uint pad0;                                                                                     \
+  uint pad1;
+
+#ifdef __cplusplus
+struct SimParamsF { VKSPH_SIM_PARAMS_FIELDS(float, Float4) };
+struct SimParamsD { VKSPH_SIM_PARAMS_FIELDS(double, Double4) };
+}  // namespace vksph::gpu
+#endif
+
+#endif

@@ -1,0 +1,58 @@
+#include "tests/support/gpu_test.h"
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+
+namespace vksph::test {
+
+gpu::Context& gpu_context() {
+  static std::unique_ptr<gpu::Context> ctx = [] {
+    gpu::ContextOptions o;
+    o.validation = true;
+    try {
+      return std::make_unique<gpu::Context>(o);
+    } catch (const std::exception& e) {
+      // No Vulkan device at all fails the suite (it does not skip): say why.
+      std::fprintf(stderr, "vksph tests need a Vulkan device with the validation layer: %s\n", e.what());
+      throw;
+    }
+  }();
+  return *ctx;
+}
+
+void GpuTest::SetUp() {
+  ASSERT_NO_THROW(gpu_context());
+  messages_before_ = gpu_context().validation_message_count();
+}
+
+void GpuTest::TearDown() {
+  const auto& msgs = gpu_context().validation_messages();
+  for (size_t i = messages_before_; i < msgs.size(); ++i) ADD_FAILURE() << msgs[i];
+}
+
+std::string source_path(const std::string& relative) { return std::string(VKSPH_SOURCE_DIR) + "/" + relative; }
+
+std::string temp_dir(const std::string& name) {
+  auto p = std::filesystem::path(VKSPH_BUILD_DIR) / "test-tmp" / name;
+  std::filesystem::remove_all(p);
+  std::filesystem::create_directories(p);
+  return p.string();
+}
+
+CliResult run_cli(const std::string& args, const std::string& cwd) {
+  std::string cmd = (cwd.empty() ? "" : "cd '" + cwd + "' && ") + std::string(VKSPH_BINARY) + " " + args + " 2>&1";
+  CliResult r{-1, ""};
+  FILE* f = popen(cmd.c_str(), "r");
+  if (!f) return r;
+  std::array<char, 4096> buf;
+  size_t got;
+  while ((got = fread(buf.data(), 1, buf.size(), f)) > 0) r.output.append(buf.data(), got);
+  int st = pclose(f);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+  return r;
+}
+
+}  // namespace vksph::test

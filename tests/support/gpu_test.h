@@ -1,0 +1,34 @@
+// Test support: a Vulkan context with the validation layer on; any validation message fails.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <string>
+
+#include "engine/gpu/context.h"
+
+namespace vksph::test {
+
+// One validated context per test binary (pipelines are cached across tests).
+gpu::Context& gpu_context();
+
+// Fails the current test when validation messages appeared since it started.
+class GpuTest : public ::testing::Test {
+ protected:
+  void SetUp() override;
+  void TearDown() override;
+  gpu::Context& ctx() { return gpu_context(); }
+
+ private:
+  uint64_t messages_before_ = 0;
+};
+
+std::string source_path(const std::string& relative);  // path inside the source tree
+std::string temp_dir(const std::string& name);          // fresh, empty directory under the build dir
+
+// Runs the vksph binary with arguments; returns the exit status and captures stdout+stderr.
+struct CliResult { int status; std::string output; };
+CliResult run_cli(const std::string& args, const std::string& cwd = "");
+
+}  // namespace vksph::test

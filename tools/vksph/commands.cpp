@@ -1,0 +1,7 @@
+#include "tools/vksph/commands.h"
+
+namespace vksph::cli {
+
+std::vector<Command> all_commands() { return {devices_command()}; }
+
+}  // namespace vksph::cli
