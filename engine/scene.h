@@ -1,0 +1,132 @@
+// The model: a validated scene in SI units, fixed for a run (DESIGN.md §3.3).
+// io/scene.cpp fills it from TOML; the engine never sees TOML.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace vksph {
+
+using Vec3 = std::array<double, 3>;  // z (index 2) is 0 in 2D scenes
+
+enum class Solver { wcsph, pcisph };
+enum class Kernel { cubic_spline, wendland_c2, muller2003 };
+enum class Precision { float32, float64 };
+enum class GridSort { bitonic, counting };
+enum class TimeStepMode { adaptive, fixed };
+enum class ViscosityModel { laminar, artificial, muller2003 };
+enum class Eos { tait, linear };
+enum class BoundaryMode { particles, reflect };
+enum class ErrorNorm { max, mean };
+enum class ProbeKind { pressure, velocity, height };
+enum class Compression { zlib, lz4, none };
+
+// Extra per-particle arrays a scene may request in output.fields (id, velocity, density and
+// pressure are always written).
+inline constexpr std::array<std::string_view, 4> kOutputFields = {"acceleration", "density_error",
+                                                                  "neighbours", "active"};
+
+struct FluidBox {
+  Vec3 min{}, max{};
+  Vec3 velocity{};                 // uniform initial velocity [m/s]
+  bool taylor_green = false;       // velocity_field = "taylor_green"
+  double velocity_amplitude = 0.0; // U [m/s] of the Taylor-Green field
+};
+
+struct FluidSphere {
+  Vec3 center{};
+  double radius = 0.0;
+  Vec3 velocity{};
+};
+
+struct ObstacleBox {
+  Vec3 min{}, max{};
+};
+
+struct Probe {
+  std::string name;
+  ProbeKind kind = ProbeKind::pressure;
+  Vec3 position{};
+};
+
+struct Scene {
+  std::string source = "<default>";  // the file it came from, for messages
+
+  struct Simulation {
+    int dimension = 3;
+    Solver solver = Solver::wcsph;
+    Kernel kernel = Kernel::cubic_spline;
+    Precision precision = Precision::float32;
+    double end_time = 0.0;           // [s]
+    Vec3 gravity{0.0, -9.81, 0.0};   // [m/s^2]
+    uint64_t seed = 0;
+    GridSort grid_sort = GridSort::bitonic;
+  } simulation;
+
+  struct TimeStep {
+    TimeStepMode mode = TimeStepMode::adaptive;
+    double dt = 1e-3;   // fixed step, or the largest allowed in adaptive mode [s]
+    double cfl = 0.4;
+  } time_step;
+
+  struct Fluid {
+    double spacing = 0.0;       // [m]
+    double support = 2.0;       // kernel support radius in units of spacing
+    double rest_density = 1000.0;
+    double viscosity = 0.0;     // kinematic [m^2/s]
+    ViscosityModel viscosity_model = ViscosityModel::laminar;
+    double artificial_alpha = 0.0;
+    double surface_tension = 0.0;  // [N/m]
+    Eos eos = Eos::tait;
+    double speed_of_sound = 0.0;   // [m/s]; 0 = derived
+    double jitter = 0.0;           // fraction of spacing
+    std::vector<FluidBox> boxes;
+    std::vector<FluidSphere> spheres;
+  } fluid;
+
+  struct Pcisph {
+    double max_density_error = 0.01;
+    ErrorNorm error = ErrorNorm::max;
+    int min_iterations = 3;
+    int max_iterations = 50;
+    int max_failed_steps = 100;
+  } pcisph;
+
+  struct Guard {
+    double max_density_error = 0.2;
+    double max_lost_fraction = 0.01;
+  } guard;
+
+  std::vector<ObstacleBox> obstacles;
+
+  struct Domain {
+    Vec3 min{}, max{};
+    BoundaryMode boundary = BoundaryMode::particles;
+    double restitution = 0.5;
+    std::array<bool, 3> periodic{false, false, false};
+  } domain;
+
+  struct Output {
+    double every = 0.02;             // [s] between frames
+    std::vector<std::string> fields; // extras from kOutputFields
+    double checkpoint_every = 0.5;   // [s]
+    Compression compression = Compression::zlib;
+    bool boundary = false;           // write boundary.vtu once
+  } output;
+
+  std::vector<Probe> probes;
+
+  std::string resolved_json;  // the resolved scene, every default filled in (for run.json)
+  std::string hash;           // hex hash of resolved_json
+
+  bool wants_field(std::string_view f) const {
+    for (const auto& x : output.fields)
+      if (x == f) return true;
+    return false;
+  }
+};
+
+}  // namespace vksph
