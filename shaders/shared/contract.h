@@ -23,6 +23,7 @@ VKSPH_CONST SPEC_EOS = 3;             // EOS_*
 VKSPH_CONST SPEC_VISCOSITY = 4;       // VISCOSITY_*
 VKSPH_CONST SPEC_BOUNDARY = 5;        // BOUNDARY_*
 VKSPH_CONST SPEC_PERIODIC = 6;        // bit a set: axis a is periodic
+VKSPH_CONST SPEC_CLAMP_PRESSURE = 7;  // 1: p = max(p, 0) (free surfaces), 0: keep negative pressure
 
 VKSPH_CONST KERNEL_CUBIC_SPLINE = 0;
 VKSPH_CONST KERNEL_WENDLAND_C2 = 1;

@@ -1,0 +1,69 @@
+#include "engine/grid.h"
+
+namespace vksph {
+
+uint32_t next_pow2(uint32_t n) {
+  uint32_t p = 1;
+  while (p < n) p <<= 1;
+  return p;
+}
+
+ParticleBuffers::ParticleBuffers(gpu::Context& ctx, uint32_t n, uint32_t real_bytes, const std::string& prefix)
+    : position(ctx, uint64_t(n) * 4 * real_bytes, prefix + "position"),
+      velocity(ctx, uint64_t(n) * 4 * real_bytes, prefix + "velocity"),
+      id(ctx, uint64_t(n) * 4, prefix + "id"),
+      position_sorted(ctx, uint64_t(n) * 4 * real_bytes, prefix + "position_sorted"),
+      velocity_sorted(ctx, uint64_t(n) * 4 * real_bytes, prefix + "velocity_sorted"),
+      id_sorted(ctx, uint64_t(n) * 4, prefix + "id_sorted") {}
+
+NeighbourGrid::NeighbourGrid(gpu::Context& ctx, uint32_t count, uint32_t cell_count, GridSort sort,
+                             const std::string& prefix)
+    : ctx_(&ctx), count_(count), padded_(next_pow2(std::max<uint32_t>(count, 1))), cell_count_(cell_count),
+      sort_(sort),
+      cell_key_(ctx, uint64_t(count) * 4, prefix + "cell_key"),
+      pairs_(ctx, uint64_t(padded_) * 8, prefix + "pairs"),
+      cell_start_(ctx, uint64_t(cell_count) * 4, prefix + "cell_start"),
+      cell_end_(ctx, uint64_t(cell_count) * 4, prefix + "cell_end") {}
+
+uint64_t NeighbourGrid::bytes() const { return cell_key_.size() + pairs_.size() + cell_start_.size() + cell_end_.size(); }
+
+void NeighbourGrid::bind(gpu::Bindings& set) const {
+  set.bind(gpu::B_CELL_KEY, cell_key_).bind(gpu::B_PAIRS, pairs_).bind(gpu::B_CELL_START, cell_start_)
+      .bind(gpu::B_CELL_END, cell_end_);
+}
+
+void NeighbourGrid::record_hash(gpu::Stream& s, const gpu::Bindings& set, const PassConfig& cfg) const {
+  gpu::Push p{};
+  p.n = count_;
+  p.a = padded_;
+  s.dispatch(ctx_->pipeline("hash_particles", cfg.fp64, cfg.spec), set, p, padded_);
+}
+
+void NeighbourGrid::record_sort(gpu::Stream& s, const gpu::Bindings& set) const {
+  // Bitonic network over the padded pairs: log2(n) (log2(n) + 1) / 2 stages.
+  const auto& pipe = ctx_->pipeline("bitonic_sort");
+  gpu::Push p{};
+  p.n = padded_;
+  for (uint32_t k = 2; k <= padded_; k <<= 1)
+    for (uint32_t j = k >> 1; j > 0; j >>= 1) {
+      p.a = k;
+      p.b = j;
+      s.dispatch(pipe, set, p, padded_ / 2);
+    }
+}
+
+void NeighbourGrid::record_build(gpu::Stream& s, const gpu::Bindings& set, const PassConfig& cfg,
+                                 const ParticleBuffers& b, uint32_t real4_bytes) const {
+  record_hash(s, set, cfg);
+  record_sort(s, set);
+  gpu::Push p{};
+  p.n = count_;
+  s.fill(cell_start_, gpu::CELL_EMPTY);
+  s.dispatch(ctx_->pipeline("find_cell_ranges"), set, p, count_);
+  s.dispatch(ctx_->pipeline("reorder_particles", cfg.fp64, cfg.spec), set, p, count_);
+  s.copy(b.position_sorted, b.position, uint64_t(count_) * real4_bytes);
+  s.copy(b.velocity_sorted, b.velocity, uint64_t(count_) * real4_bytes);
+  s.copy(b.id_sorted, b.id, uint64_t(count_) * 4);
+}
+
+}  // namespace vksph

@@ -1,0 +1,54 @@
+// The sorted neighbour grid of the seed lecture on the GPU: cell keys (array A), (key, index)
+// pairs sorted by a bitonic or counting sort (array B), cell start/end offsets (array C), and
+// the gather of the particle fields into sorted order.
+#pragma once
+
+#include "engine/gpu/context.h"
+#include "engine/scene.h"
+
+namespace vksph {
+
+// What a pass needs beyond its name: precision and the scene's specialization constants.
+struct PassConfig {
+  bool fp64 = false;
+  gpu::SpecValues spec;
+};
+
+// One particle set on the device (fluid or boundary) and the sorted copies reorder writes.
+struct ParticleBuffers {
+  gpu::Buffer position, velocity, id;
+  gpu::Buffer position_sorted, velocity_sorted, id_sorted;
+  ParticleBuffers(gpu::Context& ctx, uint32_t n, uint32_t real_bytes, const std::string& prefix);
+};
+
+uint32_t next_pow2(uint32_t n);
+
+class NeighbourGrid {
+ public:
+  NeighbourGrid(gpu::Context& ctx, uint32_t count, uint32_t cell_count, GridSort sort, const std::string& prefix);
+
+  // Binds arrays A, B, C at their contract bindings (B_CELL_KEY, B_PAIRS, B_CELL_START, B_CELL_END).
+  void bind(gpu::Bindings& set) const;
+  // hash -> sort -> ranges -> reorder (-> sorted fields copied back); set binds the particles.
+  void record_build(gpu::Stream& s, const gpu::Bindings& set, const PassConfig& cfg, const ParticleBuffers& p,
+                    uint32_t real4_bytes) const;
+  // Only hash and sort, for the sort tests and benchmarks.
+  void record_hash(gpu::Stream& s, const gpu::Bindings& set, const PassConfig& cfg) const;
+  void record_sort(gpu::Stream& s, const gpu::Bindings& set) const;
+
+  uint32_t count() const { return count_; }
+  uint32_t padded() const { return padded_; }
+  const gpu::Buffer& pairs() const { return pairs_; }
+  gpu::Buffer& pairs() { return pairs_; }
+  const gpu::Buffer& cell_start() const { return cell_start_; }
+  const gpu::Buffer& cell_end() const { return cell_end_; }
+  uint64_t bytes() const;
+
+ private:
+  gpu::Context* ctx_;
+  uint32_t count_, padded_, cell_count_;
+  GridSort sort_;
+  gpu::Buffer cell_key_, pairs_, cell_start_, cell_end_;
+};
+
+}  // namespace vksph

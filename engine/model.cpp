@@ -1,0 +1,133 @@
+#include "engine/model.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace vksph {
+namespace {
+
+double norm3(const Vec3& v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
+
+[[noreturn]] void fail(const Scene& s, const std::string& what) {
+  throw ModelError(s.source + ": error: " + what);
+}
+
+}  // namespace
+
+const char* name_of(Kernel k) {
+  switch (k) {
+    case Kernel::cubic_spline: return "cubic_spline";
+    case Kernel::wendland_c2: return "wendland_c2";
+    case Kernel::muller2003: return "muller2003";
+  }
+  return "?";
+}
+const char* name_of(Solver s) { return s == Solver::wcsph ? "wcsph" : "pcisph"; }
+const char* name_of(ViscosityModel v) {
+  switch (v) {
+    case ViscosityModel::laminar: return "laminar";
+    case ViscosityModel::artificial: return "artificial";
+    case ViscosityModel::muller2003: return "muller2003";
+  }
+  return "?";
+}
+
+Model make_model(const Scene& s) {
+  Model m;
+  m.scene = s;
+  m.dimension = s.simulation.dimension;
+  const int d = m.dimension;
+  m.spacing = s.fluid.spacing;
+  m.support = s.fluid.support * s.fluid.spacing;
+  m.smoothing_length = m.support / 2.0;
+  m.kernel = kernel_constants(s.simulation.kernel, d, m.support);
+  double sum = lattice_kernel_sum(s.simulation.kernel, m.kernel, d, m.spacing);
+  m.lattice_sum = sum * std::pow(m.spacing, d);
+  m.mass = s.fluid.rest_density / sum;
+  m.boundary_volume = 1.0 / sum;
+  m.boundary_particles = s.domain.boundary == BoundaryMode::particles;
+
+  // Fluid height along gravity and the fastest initial speed, for the derived speed of sound.
+  Vec3 up{0, 0, 0};
+  double g = norm3(s.simulation.gravity);
+  if (g > 0)
+    for (int a = 0; a < 3; ++a) up[a] = -s.simulation.gravity[a] / g;
+  double lo = INFINITY, hi = -INFINITY, vmax = 0.0;
+  auto extend = [&](const Vec3& p) {
+    double h = p[0] * up[0] + p[1] * up[1] + p[2] * up[2];
+    lo = std::min(lo, h);
+    hi = std::max(hi, h);
+  };
+  for (const auto& b : s.fluid.boxes) {
+    for (int c = 0; c < 8; ++c) extend({c & 1 ? b.max[0] : b.min[0], c & 2 ? b.max[1] : b.min[1], c & 4 ? b.max[2] : b.min[2]});
+    vmax = std::max({vmax, norm3(b.velocity), b.taylor_green ? b.velocity_amplitude : 0.0});
+  }
+  for (const auto& sp : s.fluid.spheres) {
+    Vec3 a = sp.center, b = sp.center;
+    for (int k = 0; k < 3; ++k) a[k] -= sp.radius * up[k], b[k] += sp.radius * up[k];
+    extend(a);
+    extend(b);
+    vmax = std::max(vmax, norm3(sp.velocity));
+  }
+  m.fluid_height = hi > lo ? hi - lo : 0.0;
+  if (s.fluid.speed_of_sound > 0) {
+    m.speed_of_sound = s.fluid.speed_of_sound;
+    m.speed_of_sound_source = "fluid.speed_of_sound";
+  } else {
+    double vg = std::sqrt(2.0 * g * m.fluid_height);
+    m.speed_of_sound = 10.0 * std::max(vg, vmax);
+    if (!(m.speed_of_sound > 0))
+      fail(s, "fluid.speed_of_sound must be set (> 0): there is neither gravity nor an initial velocity to derive it from");
+    char buf[160];
+    if (vg >= vmax)
+      std::snprintf(buf, sizeof buf, "derived: 10 sqrt(2 g H), H = %.4g m", m.fluid_height);
+    else
+      std::snprintf(buf, sizeof buf, "derived: 10 x max initial speed %.4g m/s", vmax);
+    m.speed_of_sound_source = buf;
+  }
+  double c2 = m.speed_of_sound * m.speed_of_sound;
+  m.eos_stiffness = s.fluid.eos == Eos::tait ? s.fluid.rest_density * c2 / 7.0 : c2;
+
+  bool all_periodic = true;
+  for (int a = 0; a < d; ++a) {
+    if (s.domain.periodic[a]) m.periodic_mask |= 1u << a;
+    else all_periodic = false;
+  }
+  m.clamp_pressure = !all_periodic;
+  m.wall_layers = m.boundary_particles ? static_cast<int>(std::ceil(s.fluid.support - 1e-9)) : 0;
+
+  // The grid covers the domain and its wall layers; cells are at least one support radius wide.
+  m.cell_count = 1;
+  for (int a = 0; a < 3; ++a) {
+    if (a >= d) {
+      m.grid_min[a] = 0.0;
+      m.cell_size[a] = 1.0;
+      m.grid_dims[a] = 1;
+      continue;
+    }
+    double len = s.domain.max[a] - s.domain.min[a];
+    if (s.domain.periodic[a]) {
+      auto cells = static_cast<uint32_t>(std::floor(len / m.support * (1 + 1e-12)));
+      if (cells < 3)
+        fail(s, "domain.periodic: axis " + std::string(1, "xyz"[a]) + " is " + std::to_string(len) +
+                    " m long, shorter than 3 grid cells of the support radius " + std::to_string(m.support) + " m");
+      m.grid_min[a] = s.domain.min[a];
+      m.cell_size[a] = len / cells;
+      m.grid_dims[a] = cells;
+    } else {
+      double pad = m.wall_layers * m.spacing;
+      m.grid_min[a] = s.domain.min[a] - pad;
+      m.cell_size[a] = m.support;
+      m.grid_dims[a] = static_cast<uint32_t>(std::floor((len + 2 * pad) / m.support)) + 1;
+    }
+    if (double(m.cell_count) * m.grid_dims[a] > 4.0e9)
+      fail(s, "the neighbour grid would need more than 4e9 cells; enlarge fluid.spacing or shrink the domain");
+    m.cell_count *= m.grid_dims[a];
+  }
+
+  const auto& f = s.fluid;
+  m.viscosity_pass = f.viscosity_model == ViscosityModel::artificial ? f.artificial_alpha > 0 : f.viscosity > 0;
+  return m;
+}
+
+}  // namespace vksph

@@ -1,0 +1,52 @@
+// Everything derived from a validated scene before any buffer exists: kernel constants, the
+// calibrated mass, the speed of sound, the neighbour grid, which passes the scene needs.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+#include "engine/kernels.h"
+#include "engine/scene.h"
+
+namespace vksph {
+
+// A scene that is valid TOML but cannot be run (e.g. a periodic axis shorter than 3 cells):
+// bad input, exit status 2 at the CLI. The message starts with the scene file.
+struct ModelError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct Model {
+  Scene scene;
+  int dimension = 3;
+  double spacing = 0.0;        // dx [m]
+  double support = 0.0;        // H [m]
+  double smoothing_length = 0; // h = H / 2
+  KernelConstants kernel;
+  double lattice_sum = 0.0;    // sum_j W dx^d on the initial lattice (1 for an exact kernel)
+  double mass = 0.0;           // rho0 / sum_j W: the lattice starts at exactly rest density
+  double boundary_volume = 0.0;// Akinci 2012 V_b on the lattice = mass / rho0
+  double speed_of_sound = 0.0;
+  std::string speed_of_sound_source;  // "scene" or how it was derived
+  double eos_stiffness = 0.0;  // Tait B = rho0 c^2 / 7, linear k = c^2
+  double fluid_height = 0.0;   // extent of the fluid along gravity [m]
+  int wall_layers = 0;         // boundary-particle layers outside each wall
+  Vec3 grid_min{};
+  Vec3 cell_size{};
+  std::array<uint32_t, 3> grid_dims{1, 1, 1};
+  uint32_t cell_count = 1;
+  uint32_t periodic_mask = 0;
+  bool viscosity_pass = false;
+  bool clamp_pressure = true;  // p = max(p, 0) unless the domain is periodic on every axis
+  bool boundary_particles = true;
+};
+
+Model make_model(const Scene& scene);
+
+const char* name_of(Kernel k);
+const char* name_of(Solver s);
+const char* name_of(ViscosityModel v);
+
+}  // namespace vksph

@@ -1,0 +1,45 @@
+#version 450
+// rho_i = sum_j m W(r_ij) over fluid neighbours (self included) + sum_b rho0 V_b W(r_ib) over
+// boundary particles (Akinci et al. 2012, eq. 5), then p_i from the equation of state.
+#include "shaders/glsl/common.glsl"
+#include "shaders/glsl/particles.glsl"
+
+layout(std430, binding = B_POSITION) readonly buffer Pos { real4 position[]; };
+layout(std430, binding = B_ID) readonly buffer Ids { uint id[]; };
+layout(std430, binding = B_CELL_START) readonly buffer Start { uint cell_start[]; };
+layout(std430, binding = B_CELL_END) readonly buffer End { uint cell_end[]; };
+layout(std430, binding = B_BOUNDARY_POSITION) readonly buffer BPos { real4 boundary_position[]; };
+layout(std430, binding = B_BOUNDARY_CELL_START) readonly buffer BStart { uint boundary_cell_start[]; };
+layout(std430, binding = B_BOUNDARY_CELL_END) readonly buffer BEnd { uint boundary_cell_end[]; };
+layout(std430, binding = B_DENSITY) writeonly buffer Dens { real density[]; };
+layout(std430, binding = B_PRESSURE) writeonly buffer Pres { real pressure[]; };
+layout(std430, binding = B_STATS) buffer StatsBuf { Stats stats; };
+
+void main() {
+  uint i = global_index();
+  if (i >= pc.n) return;
+  real4 xi = position[i];
+  if (xi.w == 0.0) {
+    density[i] = P.rest_density;
+    pressure[i] = 0.0;
+    return;
+  }
+  precise real rho = 0.0;
+  NEIGHBOUR_LOOP_BEGIN(xi.xyz, position, cell_start, cell_end)
+    rho += P.mass * kernel_w(sqrt(r2));
+  NEIGHBOUR_LOOP_END
+  if (BOUNDARY == BOUNDARY_PARTICLES && P.boundary_count > 0u) {
+    precise real rho_b = 0.0;
+    NEIGHBOUR_LOOP_BEGIN(xi.xyz, boundary_position, boundary_cell_start, boundary_cell_end)
+      rho_b += kernel_w(sqrt(r2));
+    NEIGHBOUR_LOOP_END
+    rho += P.rest_density * P.boundary_volume * rho_b;
+  }
+  real p = pressure_of(rho);
+  if (!finite(rho) || !finite(p)) {
+    atomicOr(stats.bad_pass, BAD_DENSITY);
+    atomicMin(stats.bad_id, id[i]);
+  }
+  density[i] = rho;
+  pressure[i] = p;
+}

@@ -1,0 +1,79 @@
+#version 450
+// Acceleration of every fluid particle: gravity, the symmetric pressure force
+// -sum_j m (p_i/rho_i^2 + p_j/rho_j^2) grad W (Monaghan 1992), boundary particles with pressure
+// mirroring (Akinci et al. 2012, eq. 10, p_b = p_i), and the scene's viscosity:
+// laminar (Morris, Fox & Zhu 1997, eq. 8; walls no-slip), artificial (Monaghan 1992, Pi_ij),
+// or Muller et al. 2003 (viscosity-kernel Laplacian). Gather only, no atomics.
+#include "shaders/glsl/common.glsl"
+#include "shaders/glsl/particles.glsl"
+
+layout(std430, binding = B_POSITION) readonly buffer Pos { real4 position[]; };
+layout(std430, binding = B_VELOCITY) readonly buffer Vel { real4 velocity[]; };
+layout(std430, binding = B_DENSITY) readonly buffer Dens { real density[]; };
+layout(std430, binding = B_PRESSURE) readonly buffer Pres { real pressure[]; };
+layout(std430, binding = B_ID) readonly buffer Ids { uint id[]; };
+layout(std430, binding = B_CELL_START) readonly buffer Start { uint cell_start[]; };
+layout(std430, binding = B_CELL_END) readonly buffer End { uint cell_end[]; };
+layout(std430, binding = B_BOUNDARY_POSITION) readonly buffer BPos { real4 boundary_position[]; };
+layout(std430, binding = B_BOUNDARY_CELL_START) readonly buffer BStart { uint boundary_cell_start[]; };
+layout(std430, binding = B_BOUNDARY_CELL_END) readonly buffer BEnd { uint boundary_cell_end[]; };
+layout(std430, binding = B_ACCELERATION) writeonly buffer Acc { real4 acceleration[]; };
+layout(std430, binding = B_STATS) buffer StatsBuf { Stats stats; };
+
+// Viscous acceleration on i from one neighbour (velocity difference vij = v_i - v_j).
+real3 viscous(real3 r, real rlen, real3 vij, real mj, real rhoi, real rhoj) {
+  real h = 0.5 * P.support;
+  real eta2 = 0.01 * h * h;
+  if (VISCOSITY == VISCOSITY_LAMINAR) {
+    real dw = kernel_dw(rlen);
+    return mj * P.viscosity * (rhoi + rhoj) / (rhoi * rhoj) * (rlen * dw) / (rlen * rlen + eta2) * vij;
+  } else if (VISCOSITY == VISCOSITY_ARTIFICIAL) {
+    real vr = dot(vij, r);
+    if (vr >= 0.0) return real3(0.0);
+    real mu = h * vr / (rlen * rlen + eta2);
+    real pi_ij = -P.artificial_alpha * P.speed_of_sound * mu / (0.5 * (rhoi + rhoj));
+    return -mj * pi_ij * kernel_grad(r, rlen);
+  } else if (VISCOSITY == VISCOSITY_MULLER2003) {
+    return -P.viscosity * mj / rhoj * vij * kernel_lap_visc(rlen);
+  }
+  return real3(0.0);
+}
+
+void main() {
+  uint i = global_index();
+  if (i >= pc.n) return;
+  real4 xi = position[i];
+  if (xi.w == 0.0) {
+    acceleration[i] = real4(0.0);
+    return;
+  }
+  real3 vi = velocity[i].xyz;
+  real rhoi = density[i];
+  real pi_rho2 = pressure[i] / (rhoi * rhoi);
+  precise real3 a_p = real3(0.0);
+  precise real3 a_v = real3(0.0);
+  NEIGHBOUR_LOOP_BEGIN(xi.xyz, position, cell_start, cell_end)
+    if (j != i) {
+      real rlen = sqrt(r2);
+      real rhoj = density[j];
+      a_p -= P.mass * (pi_rho2 + pressure[j] / (rhoj * rhoj)) * kernel_grad(r, rlen);
+      if (VISCOSITY != VISCOSITY_NONE) a_v += viscous(r, rlen, vi - velocity[j].xyz, P.mass, rhoi, rhoj);
+    }
+  NEIGHBOUR_LOOP_END
+  if (BOUNDARY == BOUNDARY_PARTICLES && P.boundary_count > 0u) {
+    real psi = P.rest_density * P.boundary_volume;
+    NEIGHBOUR_LOOP_BEGIN(xi.xyz, boundary_position, boundary_cell_start, boundary_cell_end)
+      real rlen = sqrt(r2);
+      a_p -= psi * (2.0 * pi_rho2) * kernel_grad(r, rlen);
+      if (VISCOSITY == VISCOSITY_LAMINAR || VISCOSITY == VISCOSITY_MULLER2003)
+        a_v += viscous(r, rlen, vi, psi, rhoi, P.rest_density);
+    NEIGHBOUR_LOOP_END
+  }
+  real3 a = P.gravity.xyz + a_p + a_v;
+  if (DIMENSION == 2u) a.z = 0.0;
+  if (!finite3(a)) {
+    atomicOr(stats.bad_pass, BAD_FORCES);
+    atomicMin(stats.bad_id, id[i]);
+  }
+  acceleration[i] = real4(a, 0.0);
+}

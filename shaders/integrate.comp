@@ -1,0 +1,46 @@
+#version 450
+// Symplectic Euler: v += dt a, x += dt v; then the domain: periodic axes wrap, reflect mode
+// clamps and reflects with restitution, and with boundary particles a particle that left the
+// domain is frozen where it crossed and flagged lost (w = 0). Non-finite results are not
+// written; the guard names the particle.
+#include "shaders/glsl/common.glsl"
+#include "shaders/glsl/particles.glsl"
+
+layout(std430, binding = B_POSITION) buffer Pos { real4 position[]; };
+layout(std430, binding = B_VELOCITY) buffer Vel { real4 velocity[]; };
+layout(std430, binding = B_ACCELERATION) readonly buffer Acc { real4 acceleration[]; };
+layout(std430, binding = B_ID) readonly buffer Ids { uint id[]; };
+layout(std430, binding = B_STATS) buffer StatsBuf { Stats stats; };
+
+void main() {
+  uint i = global_index();
+  if (i >= pc.n) return;
+  real4 x = position[i];
+  if (x.w == 0.0) return;
+  real dt = push_dt();
+  real3 v = velocity[i].xyz + dt * acceleration[i].xyz;
+  real3 p = x.xyz + dt * v;
+  if (!finite3(v) || !finite3(p)) {
+    atomicOr(stats.bad_pass, BAD_INTEGRATE);
+    atomicMin(stats.bad_id, id[i]);
+    return;
+  }
+  real w = 1.0;
+  for (int a = 0; a < int(DIMENSION); ++a) {
+    real lo = P.domain_min[a], hi = P.domain_max[a];
+    if (is_periodic(uint(a))) {
+      real len = hi - lo;
+      p[a] = lo + (p[a] - lo) - len * floor((p[a] - lo) / len);
+      if (p[a] >= hi) p[a] = lo;
+    } else if (BOUNDARY == BOUNDARY_REFLECT) {
+      if (p[a] < lo) { p[a] = lo; if (v[a] < 0.0) v[a] = -P.restitution * v[a]; }
+      if (p[a] > hi) { p[a] = hi; if (v[a] > 0.0) v[a] = -P.restitution * v[a]; }
+    } else if (p[a] < lo || p[a] > hi) {
+      w = 0.0;
+      p[a] = clamp(p[a], lo, hi);
+    }
+  }
+  if (w == 0.0) v = real3(0.0);
+  position[i] = real4(p, w);
+  velocity[i] = real4(v, 0.0);
+}
