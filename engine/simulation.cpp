@@ -208,6 +208,7 @@ void Simulation::upload_params() {
     p.artificial_alpha = s.fluid.artificial_alpha;
     p.restitution = s.domain.restitution;
     p.boundary_volume = model_.boundary_volume;
+    p.wall_thickness = model_.wall_layers * model_.spacing;
     p.grid_dim_x = model_.grid_dims[0];
     p.grid_dim_y = model_.grid_dims[1];
     p.grid_dim_z = model_.grid_dims[2];

@@ -1,8 +1,10 @@
 #version 450
 // Symplectic Euler: v += dt a, x += dt v; then the domain: periodic axes wrap, reflect mode
-// clamps and reflects with restitution, and with boundary particles a particle that left the
-// domain is frozen where it crossed and flagged lost (w = 0). Non-finite results are not
-// written; the guard names the particle.
+// clamps and reflects with restitution. With boundary particles, a particle that crossed a face
+// but not the whole wall is put back on the face with its normal velocity into the wall removed
+// (a no-penetration net under the Akinci 2012 wall); one that went through the wall in one step
+// has left the domain: frozen where it crossed, flagged lost (w = 0). Non-finite results are
+// not written; the guard names the particle.
 #include "shaders/glsl/common.glsl"
 #include "shaders/glsl/particles.glsl"
 
@@ -35,9 +37,15 @@ void main() {
     } else if (BOUNDARY == BOUNDARY_REFLECT) {
       if (p[a] < lo) { p[a] = lo; if (v[a] < 0.0) v[a] = -P.restitution * v[a]; }
       if (p[a] > hi) { p[a] = hi; if (v[a] > 0.0) v[a] = -P.restitution * v[a]; }
-    } else if (p[a] < lo || p[a] > hi) {
+    } else if (p[a] < lo - P.wall_thickness || p[a] > hi + P.wall_thickness) {
       w = 0.0;
       p[a] = clamp(p[a], lo, hi);
+    } else if (p[a] < lo) {
+      p[a] = lo;
+      v[a] = max(v[a], 0.0);
+    } else if (p[a] > hi) {
+      p[a] = hi;
+      v[a] = min(v[a], 0.0);
     }
   }
   if (w == 0.0) v = real3(0.0);

@@ -187,6 +187,7 @@ Context::Context(const ContextOptions& options) {
                 physical_.getQueueFamilyProperties()[queue_family_].timestampValidBits > 0;
   workgroup_size_ = options.workgroup_size ? options.workgroup_size
                                            : std::min<uint32_t>(256, props.limits.maxComputeWorkGroupSize[0]);
+  if (const char* env = std::getenv("VKSPH_WORKGROUP_SIZE")) workgroup_size_ = static_cast<uint32_t>(std::atoi(env));
 
   float priority = 1.0f;
   vk::DeviceQueueCreateInfo qi({}, queue_family_, 1, &priority);

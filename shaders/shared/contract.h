@@ -136,6 +136,7 @@ struct StatsPartial {
   REAL artificial_alpha;                                                                         \
   REAL restitution;                                                                              \
   REAL boundary_volume; /* Akinci 2012 volume of a wall particle on the fluid lattice [m^d] */   \
+  REAL wall_thickness;  /* wall_layers * spacing: beyond it a particle has left the domain [m] */ \
   uint grid_dim_x;                                                                               \
   uint grid_dim_y;                                                                               \
   uint grid_dim_z;                                                                               \

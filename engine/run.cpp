@@ -1,0 +1,359 @@
+#include "engine/run.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "engine/gpu/context.h"
+#include "engine/model.h"
+#include "engine/probes.h"
+#include "engine/simulation.h"
+#include "io/atomic_file.h"
+#include "io/checkpoint.h"
+#include "io/frame_writer.h"
+#include "io/run_dir.h"
+
+namespace vksph {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+const char* kLogColumns =
+    "t,dt,dt_limit,steps,max_speed,density_error_max,density_error_mean,iterations,kinetic_energy,"
+    "potential_energy,lost_particles,wall_s";
+
+// A CSV file of text rows (log.csv has the dt_limit word), rewritten atomically on each row.
+class TextCsv {
+ public:
+  TextCsv(std::string path, std::string header) : path_(std::move(path)), header_(std::move(header)) {}
+  void append(const std::string& row) {
+    rows_.push_back(row);
+    std::string text = header_ + "\n";
+    for (const auto& r : rows_) text += r + "\n";
+    io::write_file_atomic(path_, text);
+  }
+  // Resume: keep the rows whose first column t <= keep.
+  void load_until(double keep) {
+    std::ifstream in(path_);
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line))
+      if (!line.empty() && std::strtod(line.c_str(), nullptr) <= keep * (1 + 1e-12) + 1e-300) rows_.push_back(line);
+  }
+
+ private:
+  std::string path_, header_;
+  std::vector<std::string> rows_;
+};
+
+std::string fmt(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.9g", v);
+  return b;
+}
+
+std::string vec_str(const Vec3& v, int d) {
+  std::string s = "(" + fmt(v[0]) + ", " + fmt(v[1]);
+  if (d == 3) s += ", " + fmt(v[2]);
+  return s + ")";
+}
+
+// Replaces non-finite values of a failure frame by 0 (never NaN written as data).
+int sanitize(io::Frame& f) {
+  int bad = 0;
+  auto fix = [&](double& x) {
+    if (!std::isfinite(x)) x = 0, ++bad;
+  };
+  for (auto& x : f.points) fix(x);
+  for (auto& a : f.arrays)
+    for (auto& x : a.real) fix(x);
+  return bad;
+}
+
+const char* precision_name(Precision p) { return p == Precision::float64 ? "float64" : "float32"; }
+
+}  // namespace
+
+RunResult run_simulation(const RunOptions& opt) {
+  RunResult res;
+  const Scene& scene = opt.scene;
+  auto t0 = Clock::now();
+  auto wall = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
+
+  // Everything that can be refused is checked before the run directory is touched (exit 2).
+  std::unique_ptr<gpu::Context> ctx;
+  std::unique_ptr<Simulation> sim;
+  Model model;
+  try {
+    if (!opt.resume) io::check_run_dir(opt.out_dir);
+    model = make_model(scene);
+    gpu::ContextOptions co;
+    co.device = opt.device;
+    co.validation = opt.validation;
+    co.need_float64 = scene.simulation.precision == Precision::float64;
+    ctx = std::make_unique<gpu::Context>(co);
+    sim = std::make_unique<Simulation>(*ctx, model, true);
+  } catch (const gpu::OutOfDeviceMemory& e) {
+    std::string msg = e.what();
+    if (ctx) {
+      Plan p = make_plan(model, 1000, 0, ctx->workgroup_size());
+      double per = p.fluid_bytes_per_particle();
+      uint64_t avail = ctx->memory_available();
+      if (per > 0) msg += "; at most about " + std::to_string(uint64_t(0.9 * avail / per)) + " particles would fit";
+    }
+    return {2, "refused", scene.source + ": error: " + msg};
+  } catch (const std::exception& e) {
+    return {2, "refused", e.what()};
+  }
+
+  const std::string dir = opt.out_dir;
+  std::optional<io::Checkpoint> ckpt;
+  if (opt.resume) {
+    ckpt = io::load_newest_checkpoint(dir + "/checkpoint");
+    if (!ckpt) return {2, "refused", dir + "/checkpoint: error: no valid checkpoint to resume from"};
+    if (ckpt->scene_hash != scene.hash)
+      return {2, "refused", dir + ": error: the checkpoint belongs to another scene (hash " + ckpt->scene_hash + ")"};
+  } else {
+    try {
+      io::prepare_run_dir(dir);
+    } catch (const std::exception& e) {
+      return {2, "refused", e.what()};
+    }
+  }
+
+  nlohmann::json info;
+  info["scene"] = nlohmann::json::parse(scene.resolved_json);
+  info["scene_hash"] = scene.hash;
+  info["version"] = VKSPH_VERSION;
+  info["device"] = ctx->info().name;
+  info["driver"] = ctx->info().driver + " " + ctx->info().driver_info;
+  info["precision"] = precision_name(scene.simulation.precision);
+  info["status"] = "running";
+  info["fluid_particles"] = sim->fluid_count();
+  info["boundary_particles"] = sim->boundary_count();
+  info["mass"] = model.mass;
+  info["speed_of_sound"] = model.speed_of_sound;
+  info["speed_of_sound_source"] = model.speed_of_sound_source;
+  info["spacing"] = model.spacing;
+  std::mutex info_mutex;
+  auto write_info = [&](const std::string& status, uint64_t steps) {
+    std::lock_guard<std::mutex> lock(info_mutex);
+    info["status"] = status;
+    info["wall_s"] = wall();
+    info["steps"] = steps;
+    nlohmann::json ms = nlohmann::json::object();
+    for (const auto& [k, v] : sim->pass_ms()) ms[k] = v;
+    info["pass_ms"] = ms;
+    io::write_run_json(dir, info);
+  };
+
+  TextCsv log(dir + "/log.csv", kLogColumns);
+  std::string probe_header = "t";
+  for (const auto& p : scene.probes) probe_header += "," + p.name;
+  TextCsv probes(dir + "/probes.csv", probe_header);
+  std::mutex rows_mutex;
+  std::map<uint64_t, std::pair<std::string, std::string>> pending_rows;  // frame -> (log row, probe row)
+
+  std::unique_ptr<io::FrameWriter> writer;
+  try {
+    writer = std::make_unique<io::FrameWriter>(dir, scene.output.compression, 2, [&](const io::Frame& f) {
+      std::pair<std::string, std::string> rows;
+      {
+        std::lock_guard<std::mutex> lock(rows_mutex);
+        rows = pending_rows[f.index];
+        pending_rows.erase(f.index);
+      }
+      log.append(rows.first);
+      if (!scene.probes.empty()) probes.append(rows.second);
+    });
+  } catch (const std::exception& e) {
+    return {1, "failed", e.what()};
+  }
+
+  uint64_t frame_index = 0;
+  double last_dt = 0, dt_sum = 0;
+  std::string last_limit = "none";
+  const double end = scene.simulation.end_time, every = scene.output.every;
+  const double ck_every = scene.output.checkpoint_every;
+  try {
+    if (ckpt) {
+      sim->restore_raw_state(ckpt->blobs.at("position"), ckpt->blobs.at("velocity"), ckpt->blobs.at("id"));
+      sim->set_clock(ckpt->time, ckpt->step);
+      frame_index = ckpt->frame_index;
+      last_dt = ckpt->dt;
+      writer->truncate_after(ckpt->time);
+      log.load_until(ckpt->time);
+      if (!scene.probes.empty()) probes.load_until(ckpt->time);
+      info["resumed_from_step"] = ckpt->step;
+    } else {
+      sim->initialize();
+      if (scene.output.boundary && sim->boundary_count() > 0) writer->write_boundary(sim->boundary_frame());
+    }
+  } catch (const std::exception& e) {
+    writer.reset();
+    write_info(std::string("failed: ") + e.what(), 0);
+    return {1, "failed", e.what()};
+  }
+
+  auto emit_frame = [&](bool sanitize_data) {
+    io::Frame f = sim->frame(frame_index);
+    if (sanitize_data) sanitize(f);
+    const StepStats& st = sim->stats();
+    std::string row = fmt(sim->time()) + "," + fmt(last_dt) + "," + last_limit + "," + std::to_string(sim->steps()) +
+                      "," + fmt(st.max_speed) + "," + fmt(st.max_compression) + "," + fmt(st.mean_compression) + "," +
+                      std::to_string(st.iterations) + "," + fmt(st.kinetic_energy) + "," +
+                      fmt(st.potential_energy) + "," + std::to_string(st.lost) + "," + fmt(wall());
+    std::string prow = fmt(sim->time());
+    if (!scene.probes.empty())
+      for (double v : sample_probes(model, f)) prow += "," + fmt(v);
+    {
+      std::lock_guard<std::mutex> lock(rows_mutex);
+      pending_rows[frame_index] = {row, prow};
+    }
+    writer->push(std::move(f));
+    ++frame_index;
+    write_info("running", sim->steps());
+  };
+  auto checkpoint = [&] {
+    io::Checkpoint c;
+    c.scene_hash = scene.hash;
+    c.step = sim->steps();
+    c.time = sim->time();
+    c.dt = last_dt;
+    c.frame_index = frame_index;
+    c.rng_state = scene.simulation.seed;
+    c.blobs["position"] = sim->raw_state("position");
+    c.blobs["velocity"] = sim->raw_state("velocity");
+    c.blobs["id"] = sim->raw_state("id");
+    io::write_checkpoint(dir + "/checkpoint", c);
+  };
+  auto finish = [&](int code, const std::string& status, const std::string& message) {
+    try {
+      writer->flush();
+    } catch (const std::exception& e) {
+      code = 1;
+      res.message = e.what();
+    }
+    writer.reset();
+    res.exit_code = code;
+    res.status = status;
+    if (res.message.empty()) res.message = message;
+    res.steps = sim->steps();
+    res.frames = frame_index;
+    res.simulated_time = sim->time();
+    res.wall_s = wall();
+    res.fluid_particles = sim->fluid_count();
+    uint64_t here = res.steps - (ckpt ? ckpt->step : 0);
+    res.mean_dt = here ? dt_sum / double(here) : 0;
+    double gpu_ms = 0;
+    for (const auto& [k, v] : sim->pass_ms()) gpu_ms += v;
+    res.gpu_s = gpu_ms / 1000;
+    info["frames"] = frame_index;
+    info["simulated_time"] = sim->time();
+    write_info(status, sim->steps());
+    return res;
+  };
+
+  try {
+    if (!ckpt) emit_frame(false);
+    double next_out = frame_index * every;
+    double next_ck = ck_every > 0 ? (std::floor(sim->time() / ck_every + 1e-9) + 1) * ck_every : INFINITY;
+    const double first_dt = sim->next_dt().dt;
+    uint64_t steps_this_run = 0;
+    auto last_progress = Clock::now();
+    while (sim->time() < end * (1 - 1e-12)) {
+      double target = std::min(next_out, end);
+      TimeStepChoice choice = sim->next_dt();
+      double dt = choice.dt, remaining = target - sim->time();
+      // Land exactly on output times: clip the last step, split the one before evenly.
+      bool lands = false;
+      if (dt >= remaining * (1 - 1e-9)) dt = remaining, lands = true;
+      else if (2 * dt > remaining) dt = remaining / 2;
+      sim->step(dt);
+      if (lands) sim->set_clock(target, sim->steps());
+      last_dt = dt;
+      last_limit = choice.limit;
+      dt_sum += dt;
+      ++steps_this_run;
+
+      // Guard (DESIGN.md §3.1: one clear message; every frame so far kept; exit 1).
+      const StepStats& st = sim->stats();
+      std::string failure;
+      uint32_t culprit = UINT32_MAX;
+      std::string pass;
+      if (st.bad_pass) {
+        culprit = st.bad_id;
+        pass = bad_pass_name(st.bad_pass);
+        failure = "non-finite value";
+      } else if (st.max_compression > scene.guard.max_density_error) {
+        culprit = st.max_compression_id;
+        pass = "compute_density";
+        failure = "density error " + fmt(st.max_compression) + " above guard.max_density_error " +
+                  fmt(scene.guard.max_density_error);
+      } else if (double(st.lost) > scene.guard.max_lost_fraction * sim->fluid_count()) {
+        pass = "integrate";
+        failure = std::to_string(st.lost) + " particles left the domain (guard.max_lost_fraction " +
+                  fmt(scene.guard.max_lost_fraction) + ")";
+      } else if (dt < 1e-6 * first_dt && !lands) {
+        pass = "integrate";
+        failure = "the time step collapsed to " + fmt(dt) + " s (" + choice.limit + " limit)";
+      }
+      if (!failure.empty()) {
+        std::string msg = "error: run unstable at step " + std::to_string(sim->steps()) + ", t = " +
+                          fmt(sim->time()) + " s, dt = " + fmt(dt) + " s: " + failure + " in pass " + pass;
+        if (culprit != UINT32_MAX)
+          if (auto p = sim->find_particle(culprit))
+            msg += "; particle " + std::to_string(p->id) + " at " + vec_str(p->position, model.dimension) +
+                   " m, velocity " + vec_str(p->velocity, model.dimension) + " m/s, density " + fmt(p->density) +
+                   " kg/m^3, pressure " + fmt(p->pressure) + " Pa";
+        emit_frame(true);
+        return finish(1, "failed: " + failure + " in " + pass + " at step " + std::to_string(sim->steps()), msg);
+      }
+
+      if (lands && std::abs(sim->time() - next_out) < 1e-12 * std::max(1.0, end)) {
+        emit_frame(false);
+        next_out = frame_index * every;
+      } else if (lands && sim->time() >= end * (1 - 1e-12)) {
+        emit_frame(false);
+      }
+      if (sim->time() >= next_ck * (1 - 1e-12) && sim->time() < end * (1 - 1e-12)) {
+        checkpoint();
+        next_ck += ck_every;
+      }
+      int sig = opt.interrupt ? opt.interrupt->load() : 0;
+      if (sig || (opt.max_steps && steps_this_run >= opt.max_steps)) {
+        if (!lands) emit_frame(false);
+        checkpoint();
+        return finish(sig ? 128 + sig : 0, "interrupted",
+                      sig ? "interrupted by signal " + std::to_string(sig) + " at t = " + fmt(sim->time()) + " s"
+                          : "stopped after " + std::to_string(steps_this_run) + " steps");
+      }
+      if (opt.progress && Clock::now() - last_progress > std::chrono::milliseconds(500)) {
+        last_progress = Clock::now();
+        double rate = steps_this_run / std::max(wall(), 1e-9);
+        double sim_rate = (sim->time() - (ckpt ? ckpt->time : 0)) / std::max(wall(), 1e-9);
+        double eta = sim_rate > 0 ? (end - sim->time()) / sim_rate : 0;
+        std::fprintf(stderr, "\r  t = %.4f / %.4f s   %llu steps   %.0f steps/s   ETA %.0f s   frames %llu   ",
+                     sim->time(), end, (unsigned long long)sim->steps(), rate, eta,
+                     (unsigned long long)frame_index);
+        std::fflush(stderr);
+      }
+    }
+    if (opt.progress) std::fprintf(stderr, "\n");
+    checkpoint();
+  } catch (const std::exception& e) {
+    return finish(1, std::string("failed: ") + e.what(), std::string("error: run failed at step ") +
+                                                              std::to_string(sim->steps()) + ": " + e.what());
+  }
+  return finish(0, "completed", "");
+}
+
+}  // namespace vksph

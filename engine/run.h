@@ -1,0 +1,38 @@
+// A whole run: scene -> device -> steps -> run directory (DESIGN.md §3.2), with the guard,
+// progress, checkpoints, resume and interruption. Used by `vksph run` and `vksph study`.
+#pragma once
+
+#include <atomic>
+#include <string>
+
+#include "engine/scene.h"
+
+namespace vksph {
+
+struct RunOptions {
+  Scene scene;
+  std::string out_dir = "vksph-out";
+  std::string device;           // --device N|NAME ("" = best)
+  bool resume = false;          // continue DIR from its newest checkpoint
+  bool progress = false;        // progress line on stderr (a terminal)
+  bool validation = false;      // Khronos validation layer (tests)
+  uint64_t max_steps = 0;       // stop (as if interrupted) after this many steps; 0 = no limit
+  const std::atomic<int>* interrupt = nullptr;  // set to a signal number to stop cleanly
+};
+
+struct RunResult {
+  int exit_code = 0;            // 0 completed, 1 failed, 2 bad input, 128 + signal interrupted
+  std::string status;           // run.json status
+  std::string message;          // one line for the user (errors)
+  uint64_t steps = 0;
+  uint64_t frames = 0;
+  double simulated_time = 0;
+  double wall_s = 0;
+  uint32_t fluid_particles = 0;
+  double mean_dt = 0;
+  double gpu_s = 0;
+};
+
+RunResult run_simulation(const RunOptions& options);
+
+}  // namespace vksph
