@@ -1,0 +1,90 @@
+// vksph check SCENE.toml [--set K=V]...: validate, build the particles, print the plan.
+#include <cstdio>
+
+#include "engine/gpu/context.h"
+#include "engine/model.h"
+#include "engine/simulation.h"
+#include "io/scene.h"
+#include "tools/vksph/commands.h"
+
+namespace vksph::cli {
+namespace {
+
+struct CheckArgs {
+  std::string scene, device;
+  std::vector<std::string> sets;
+};
+
+std::string mib(uint64_t b) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f MiB", b / 1048576.0);
+  return buf;
+}
+
+}  // namespace
+
+Command check_command() {
+  auto a = std::make_shared<CheckArgs>();
+  Command c;
+  c.add_fn = [a](CLI::App& app) {
+    auto* sub = app.add_subcommand("check", "validate a scene and print its plan (no time stepping)");
+    sub->add_option("scene", a->scene, "scene file (TOML)")->required();
+    sub->add_option("--set", a->sets, "override a scene key: --set fluid.spacing=0.01 (repeatable)");
+    sub->add_option("--device", a->device, "Vulkan device index or name");
+    return sub;
+  };
+  c.run = [a]() -> int {
+    try {
+      Scene s = io::load_scene_file(a->scene, a->sets);
+      Model m = make_model(s);
+      gpu::ContextOptions co;
+      co.device = a->device;
+      co.need_float64 = s.simulation.precision == Precision::float64;
+      gpu::Context ctx(co);
+      Simulation sim(ctx, m);
+      sim.initialize();
+      const Plan& p = sim.plan();
+      const auto& sc = m.scene;
+      std::printf("scene      %s (hash %s)\n", s.source.c_str(), s.hash.c_str());
+      std::printf("device     %s (%s)\n", ctx.info().name.c_str(), ctx.info().type.c_str());
+      std::printf("model      %dD %s, kernel %s, %s, eos %s, boundary %s\n", m.dimension, name_of(sc.simulation.solver),
+                  name_of(sc.simulation.kernel),
+                  sc.simulation.precision == Precision::float64 ? "float64" : "float32",
+                  sc.fluid.eos == Eos::tait ? "tait" : "linear",
+                  m.boundary_particles ? "particles (Akinci 2012)" : "reflect");
+      std::printf("particles  %u fluid, %u boundary (%d wall layers)\n", sim.fluid_count(), sim.boundary_count(),
+                  m.wall_layers);
+      std::printf("spacing    %g m, support %g m (h = %g m)\n", m.spacing, m.support, m.smoothing_length);
+      std::printf("mass       %.9g kg, calibrated so the lattice starts at rest density (plain rho0 dx^%d "
+                  "would give %.4f rho0)\n", m.mass, m.dimension, m.lattice_sum);
+      std::printf("sound      c = %g m/s (%s), eos stiffness %g\n", m.speed_of_sound, m.speed_of_sound_source.c_str(),
+                  m.eos_stiffness);
+      std::printf("grid       %u x %u x %u = %u cells of %g x %g x %g m\n", m.grid_dims[0], m.grid_dims[1],
+                  m.grid_dims[2], m.cell_count, m.cell_size[0], m.cell_size[1], m.dimension == 3 ? m.cell_size[2] : 0.0);
+      auto dt = sim.next_dt();
+      std::printf("first dt   %g s, set by the %s limit\n", dt.dt, dt.limit.c_str());
+      std::printf("viscosity  %s\n", m.viscosity_pass ? name_of(sc.fluid.viscosity_model) : "none (no viscosity pass)");
+      std::printf("setup passes:");
+      for (const auto& x : p.setup_passes) std::printf(" %s", x.c_str());
+      std::printf("\nstep passes: ");
+      for (const auto& x : p.step_passes) std::printf(" %s", x.c_str());
+      std::printf("\nbuffers:\n");
+      for (const auto& b : p.buffers)
+        std::printf("  %-18s %12s%s\n", b.name.c_str(), mib(b.bytes).c_str(),
+                    b.per_particle && p.fluid ? (" (" + std::to_string(b.bytes / p.fluid) + " B/particle)").c_str() : "");
+      std::printf("device memory %s in all, %.1f B per fluid particle\n", mib(p.total_bytes()).c_str(),
+                  p.fluid_bytes_per_particle());
+      std::printf("output     every %g s to %g s: %zu frames; fields id velocity density pressure", sc.output.every,
+                  sc.simulation.end_time, size_t(sc.simulation.end_time / sc.output.every + 1e-9) + 1);
+      for (const auto& f : sc.output.fields) std::printf(" %s", f.c_str());
+      std::printf("\nok\n");
+      return 0;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "%s\n", e.what());
+      return 2;
+    }
+  };
+  return c;
+}
+
+}  // namespace vksph::cli
