@@ -1,0 +1,1178 @@
+// Scene loader: TOML -> validated Scene (DESIGN.md §3.3). One key table drives parsing, range checks,
+// the resolved JSON (run.json) and the generated reference (scenes/README.md, see scene_reference.cpp).
+#include "io/scene.h"
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "io/scene_keys.h"
+
+namespace vksph::io {
+namespace keys {
+
+// ---- small text helpers ---------------------------------------------------------------------
+
+std::string format_number(double x) {
+  if (std::isnan(x)) return "nan";
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  char buf[64];
+  auto res = std::to_chars(buf, buf + sizeof buf, x);
+  return std::string(buf, res.ptr);
+}
+
+std::string Range::text() const {
+  const bool has_lo = std::isfinite(lo), has_hi = std::isfinite(hi);
+  if (has_lo && has_hi)
+    return std::string("in ") + (lo_open ? "(" : "[") + format_number(lo) + ", " + format_number(hi) +
+           (hi_open ? ")" : "]");
+  if (has_lo) return std::string(lo_open ? "> " : ">= ") + format_number(lo);
+  if (has_hi) return std::string(hi_open ? "< " : "<= ") + format_number(hi);
+  return "";
+}
+
+bool Range::contains(double x) const {
+  if (lo_open ? !(x > lo) : !(x >= lo)) return false;
+  if (hi_open ? !(x < hi) : !(x <= hi)) return false;
+  return true;
+}
+
+static std::string lower(std::string_view s) {
+  std::string r(s);
+  for (auto& c : r) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return r;
+}
+
+// Optimal-string-alignment distance: insertions, deletions, substitutions and adjacent swaps cost 1.
+static size_t edit_distance(std::string_view a, std::string_view b) {
+  std::vector<std::vector<size_t>> d(a.size() + 1, std::vector<size_t>(b.size() + 1));
+  for (size_t i = 0; i <= a.size(); ++i) d[i][0] = i;
+  for (size_t j = 0; j <= b.size(); ++j) d[0][j] = j;
+  for (size_t i = 1; i <= a.size(); ++i)
+    for (size_t j = 1; j <= b.size(); ++j) {
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
+        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+    }
+  return d[a.size()][b.size()];
+}
+
+static size_t common_prefix(std::string_view a, std::string_view b) {
+  size_t n = 0;
+  while (n < a.size() && n < b.size() && a[n] == b[n]) ++n;
+  return n;
+}
+
+std::string closest(std::string_view given, const std::vector<std::string>& candidates) {
+  const std::string g = lower(given);
+  std::string best;
+  size_t best_d = std::numeric_limits<size_t>::max(), best_prefix = 0;
+  for (const auto& c : candidates) {
+    const std::string lc = lower(c);
+    size_t d = edit_distance(g, lc);
+    const size_t shorter = std::min(g.size(), lc.size());
+    const bool prefix = shorter >= 3 && (lc.rfind(g, 0) == 0 || g.rfind(lc, 0) == 0);
+    const size_t limit = std::max<size_t>(1, shorter / 3);
+    if (d > limit && !prefix) continue;
+    if (prefix && d > limit) d = limit + 1;  // rank real near-misses above prefix matches
+    const size_t cp = common_prefix(g, lc);  // ties: the one that starts alike
+    if (d < best_d || (d == best_d && cp > best_prefix)) best_d = d, best = c, best_prefix = cp;
+  }
+  return best;
+}
+
+// ---- the key table --------------------------------------------------------------------------
+
+std::string Key::dotted() const { return std::string(section) + "." + std::string(name); }
+
+namespace {
+
+template <class M>
+constexpr Type type_of() {
+  if constexpr (std::is_same_v<M, double>) return Type::real;
+  else if constexpr (std::is_same_v<M, bool>) return Type::boolean;
+  else if constexpr (std::is_enum_v<M>) return Type::enumeration;
+  else if constexpr (std::is_integral_v<M>) return Type::integer;
+  else if constexpr (std::is_same_v<M, Vec3>) return Type::vector;
+  else if constexpr (std::is_same_v<M, std::array<bool, 3>>) return Type::bool_vector;
+  else if constexpr (std::is_same_v<M, std::string>) return Type::string;
+  else return Type::string_list;
+}
+
+struct Info {
+  std::string_view unit;
+  Range range;
+  std::vector<std::string_view> allowed;
+  bool required = false;
+  std::string_view default_doc;
+  std::string_view description;
+};
+
+// A key bound to one member of the Scene; A is a captureless lambda (Scene&, index) -> member&.
+template <class A>
+Key key(std::string_view section, std::string_view name, A, Info info) {
+  using M = std::remove_cvref_t<decltype(A{}(std::declval<Scene&>(), size_t{0}))>;
+  Key k;
+  k.section = section;
+  k.name = name;
+  k.type = type_of<M>();
+  k.unit = info.unit;
+  k.range = info.range;
+  k.allowed = std::move(info.allowed);
+  k.required = info.required;
+  k.default_doc = info.default_doc;
+  k.description = info.description;
+  k.set = [](Scene& s, size_t i, const Value& v) {
+    auto& m = A{}(s, i);
+    if constexpr (std::is_same_v<M, double>) m = v.d;
+    else if constexpr (std::is_same_v<M, bool>) m = v.b;
+    else if constexpr (std::is_enum_v<M> || std::is_integral_v<M>) m = static_cast<M>(v.i);
+    else if constexpr (std::is_same_v<M, Vec3>) m = v.v;
+    else if constexpr (std::is_same_v<M, std::array<bool, 3>>) m = v.bv;
+    else if constexpr (std::is_same_v<M, std::string>) m = v.s;
+    else m = v.list;
+  };
+  k.get = [](const Scene& s, size_t i) {
+    Value v;
+    const auto& m = A{}(const_cast<Scene&>(s), i);
+    if constexpr (std::is_same_v<M, double>) v.d = m;
+    else if constexpr (std::is_same_v<M, bool>) v.b = m;
+    else if constexpr (std::is_enum_v<M> || std::is_integral_v<M>) v.i = static_cast<int64_t>(m);
+    else if constexpr (std::is_same_v<M, Vec3>) v.v = m;
+    else if constexpr (std::is_same_v<M, std::array<bool, 3>>) v.bv = m;
+    else if constexpr (std::is_same_v<M, std::string>) v.s = m;
+    else v.list = m;
+    return v;
+  };
+  return k;
+}
+
+#define AT(expr) [](Scene & s, size_t i) -> decltype(auto) { (void)i; return (expr); }
+
+const Range kPositive{0.0, kInf, true, false};
+const Range kNonNegative{0.0, kInf, false, false};
+const Range kFraction{0.0, 1.0, false, false};
+const Range kAtLeastOne{1.0, kInf, false, false};
+
+// Designated initializers leave the other Info members at their defaults, on purpose.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
+std::vector<Key> build_keys() {
+  std::vector<Key> k;
+  // [simulation]
+  k.push_back(key("simulation", "dimension", AT(s.simulation.dimension),
+                  {.allowed = {"2", "3"}, .required = true,
+                   .description = "2D or 3D; every vector in the scene has this many components"}));
+  k.push_back(key("simulation", "solver", AT(s.simulation.solver),
+                  {.allowed = {"wcsph", "pcisph"},
+                   .description = "weakly compressible SPH (Becker & Teschner 2007) or predictive-corrective "
+                                  "incompressible SPH (Solenthaler & Pajarola 2009, settings in [pcisph])"}));
+  k.push_back(key("simulation", "kernel", AT(s.simulation.kernel),
+                  {.allowed = {"cubic_spline", "wendland_c2", "muller2003"},
+                   .description = "smoothing kernel: cubic spline (Monaghan 1992), Wendland C2 (Dehnen & Aly "
+                                  "2012), or Müller et al. 2003 (poly6 density, spiky pressure, viscosity "
+                                  "Laplacian)"}));
+  k.push_back(key("simulation", "precision", AT(s.simulation.precision),
+                  {.allowed = {"float32", "float64"},
+                   .description = "arithmetic on the device and real arrays in the VTU output; float64 needs a "
+                                  "device with shaderFloat64 (see `vksph devices`)"}));
+  k.push_back(key("simulation", "end_time", AT(s.simulation.end_time),
+                  {.unit = "s", .range = kNonNegative, .required = true,
+                   .description = "simulated time to run; 0 writes the initial frame only"}));
+  k.push_back(key("simulation", "gravity", AT(s.simulation.gravity),
+                  {.unit = "m/s²", .default_doc = "[0, -9.81] in 2D, [0, -9.81, 0] in 3D",
+                   .description = "body force per unit mass (any direction; it also drives the Poiseuille "
+                                  "scene)"}));
+  k.push_back(key("simulation", "seed", AT(s.simulation.seed),
+                  {.range = kNonNegative,
+                   .description = "seeds every random choice (fluid.jitter); same seed, same run"}));
+  k.push_back(key("simulation", "grid_sort", AT(s.simulation.grid_sort),
+                  {.allowed = {"bitonic", "counting"},
+                   .description = "how the neighbour grid is sorted each step; both give the same result"}));
+  // [time_step]
+  k.push_back(key("time_step", "mode", AT(s.time_step.mode),
+                  {.allowed = {"adaptive", "fixed"},
+                   .description = "adaptive: each step is the smallest of the CFL, force and viscous limits "
+                                  "(and dt); fixed: every step is dt"}));
+  k.push_back(key("time_step", "dt", AT(s.time_step.dt),
+                  {.unit = "s", .range = kPositive,
+                   .description = "the fixed step; in adaptive mode the largest step allowed"}));
+  k.push_back(key("time_step", "cfl", AT(s.time_step.cfl),
+                  {.range = {0.0, 1.0, true, false},
+                   .description = "Courant number of the adaptive step (sound speed plus fastest particle)"}));
+  // [fluid]
+  k.push_back(key("fluid", "spacing", AT(s.fluid.spacing),
+                  {.unit = "m", .range = kPositive, .required = true,
+                   .description = "initial particle spacing Δx; a box's lattice starts half a spacing in from "
+                                  "its corner (x = min + (i + ½) Δx)"}));
+  k.push_back(key("fluid", "support", AT(s.fluid.support),
+                  {.unit = "spacings", .range = {1.5, kInf, false, false},
+                   .description = "kernel support radius in units of spacing; the neighbour grid cell is one "
+                                  "support radius wide"}));
+  k.push_back(key("fluid", "rest_density", AT(s.fluid.rest_density),
+                  {.unit = "kg/m³", .range = kPositive, .description = "rest density ρ0"}));
+  k.push_back(key("fluid", "viscosity", AT(s.fluid.viscosity),
+                  {.unit = "m²/s", .range = kNonNegative,
+                   .description = "kinematic viscosity ν for the laminar and muller2003 models; with 0 (and no "
+                                  "artificial viscosity) no viscosity pass runs"}));
+  k.push_back(key("fluid", "viscosity_model", AT(s.fluid.viscosity_model),
+                  {.allowed = {"laminar", "artificial", "muller2003"},
+                   .description = "laminar (Morris, Fox & Zhu 1997, uses viscosity), artificial (Monaghan 1992, "
+                                  "uses artificial_alpha) or muller2003 (viscosity-kernel Laplacian, uses "
+                                  "viscosity)"}));
+  k.push_back(key("fluid", "artificial_alpha", AT(s.fluid.artificial_alpha),
+                  {.range = kNonNegative,
+                   .description = "Monaghan's α of the artificial viscosity (viscosity_model = \"artificial\"); "
+                                  "typical 0.01 to 0.1"}));
+  k.push_back(key("fluid", "surface_tension", AT(s.fluid.surface_tension),
+                  {.unit = "N/m", .range = kNonNegative,
+                   .description = "surface tension coefficient (water: 0.0728); 0 = no surface-tension pass"}));
+  k.push_back(key("fluid", "eos", AT(s.fluid.eos),
+                  {.allowed = {"tait", "linear"},
+                   .description = "equation of state: tait, p = ρ0 c² / 7 ((ρ/ρ0)^7 − 1) (Becker & Teschner "
+                                  "2007), or linear, p = c² (ρ − ρ0) (Müller et al. 2003)"}));
+  k.push_back(key("fluid", "speed_of_sound", AT(s.fluid.speed_of_sound),
+                  {.unit = "m/s", .range = kNonNegative,
+                   .description = "numerical speed of sound c; 0 = derive 10 · max(sqrt(2 g H), largest initial "
+                                  "speed), H the highest fluid column (an error when both are 0)"}));
+  k.push_back(key("fluid", "jitter", AT(s.fluid.jitter),
+                  {.unit = "spacings", .range = {0.0, 0.5, false, true},
+                   .description = "random displacement of the initial lattice (seeded by simulation.seed)"}));
+  // [[fluid.box]]
+  k.push_back(key("fluid.box", "min", AT(s.fluid.boxes[i].min),
+                  {.unit = "m", .required = true, .description = "lower corner; inside the domain"}));
+  k.push_back(key("fluid.box", "max", AT(s.fluid.boxes[i].max),
+                  {.unit = "m", .required = true, .description = "upper corner; > min on every axis"}));
+  k.push_back(key("fluid.box", "velocity", AT(s.fluid.boxes[i].velocity),
+                  {.unit = "m/s", .default_doc = "zero", .description = "uniform initial velocity"}));
+  {
+    Key vf = key("fluid.box", "velocity_field", AT(s.fluid.boxes[i].taylor_green),
+                 {.allowed = {"none", "taylor_green"},
+                  .description = "initial velocity field instead of velocity: taylor_green is u = −U cos(2πx/L) "
+                                 "sin(2πy/L), v = U sin(2πx/L) cos(2πy/L), U = velocity_amplitude, L = the box's "
+                                 "width, x and y from the box's min corner"});
+    vf.type = Type::enumeration;
+    vf.set = [](Scene& s, size_t i, const Value& v) { s.fluid.boxes[i].taylor_green = v.i == 1; };
+    vf.get = [](const Scene& s, size_t i) {
+      Value v;
+      v.i = s.fluid.boxes[i].taylor_green ? 1 : 0;
+      return v;
+    };
+    k.push_back(std::move(vf));
+  }
+  k.push_back(key("fluid.box", "velocity_amplitude", AT(s.fluid.boxes[i].velocity_amplitude),
+                  {.unit = "m/s", .range = kNonNegative,
+                   .description = "U of velocity_field; must be > 0 when a field is set"}));
+  // [[fluid.sphere]]
+  k.push_back(key("fluid.sphere", "center", AT(s.fluid.spheres[i].center),
+                  {.unit = "m", .required = true, .description = "centre (a disc in 2D)"}));
+  k.push_back(key("fluid.sphere", "radius", AT(s.fluid.spheres[i].radius),
+                  {.unit = "m", .range = kPositive, .required = true,
+                   .description = "radius; the sphere lies inside the domain"}));
+  k.push_back(key("fluid.sphere", "velocity", AT(s.fluid.spheres[i].velocity),
+                  {.unit = "m/s", .default_doc = "zero", .description = "uniform initial velocity"}));
+  // [pcisph]
+  k.push_back(key("pcisph", "max_density_error", AT(s.pcisph.max_density_error),
+                  {.unit = "fraction of ρ0", .range = {0.0, 1.0, true, true},
+                   .description = "η: iterate until the density error is below it"}));
+  k.push_back(key("pcisph", "error", AT(s.pcisph.error),
+                  {.allowed = {"max", "mean"},
+                   .description = "which density error is compared with η: the largest or the mean over "
+                                  "particles"}));
+  k.push_back(key("pcisph", "min_iterations", AT(s.pcisph.min_iterations),
+                  {.range = kAtLeastOne, .description = "iterations always done (Solenthaler & Pajarola use 3)"}));
+  k.push_back(key("pcisph", "max_iterations", AT(s.pcisph.max_iterations),
+                  {.range = kAtLeastOne,
+                   .description = "iterations at most; a step that ends above η counts as failed; >= "
+                                  "min_iterations"}));
+  k.push_back(key("pcisph", "max_failed_steps", AT(s.pcisph.max_failed_steps),
+                  {.range = kAtLeastOne,
+                   .description = "consecutive failed steps before the guard stops the run"}));
+  // [guard]
+  k.push_back(key("guard", "max_density_error", AT(s.guard.max_density_error),
+                  {.unit = "fraction of ρ0", .range = kPositive,
+                   .description = "the run stops (status failed) when the largest density error exceeds it"}));
+  k.push_back(key("guard", "max_lost_fraction", AT(s.guard.max_lost_fraction),
+                  {.unit = "fraction", .range = kFraction,
+                   .description = "the run stops when more than this fraction of the particles left the "
+                                  "domain"}));
+  // [[obstacle.box]]
+  k.push_back(key("obstacle.box", "min", AT(s.obstacles[i].min),
+                  {.unit = "m", .required = true, .description = "lower corner; inside the domain"}));
+  k.push_back(key("obstacle.box", "max", AT(s.obstacles[i].max),
+                  {.unit = "m", .required = true, .description = "upper corner; > min on every axis"}));
+  // [domain]
+  k.push_back(key("domain", "min", AT(s.domain.min),
+                  {.unit = "m", .required = true,
+                   .description = "lower corner of the region the fluid may occupy; walls lie outside its "
+                                  "faces"}));
+  k.push_back(key("domain", "max", AT(s.domain.max),
+                  {.unit = "m", .required = true, .description = "upper corner; > min on every axis"}));
+  k.push_back(key("domain", "boundary", AT(s.domain.boundary),
+                  {.allowed = {"particles", "reflect"},
+                   .description = "walls: particles (boundary particles, Akinci et al. 2012) or reflect (clamp "
+                                  "to the face and reflect the normal velocity, no wall particles)"}));
+  k.push_back(key("domain", "restitution", AT(s.domain.restitution),
+                  {.range = kFraction, .description = "fraction of the normal velocity kept on reflection"}));
+  k.push_back(key("domain", "periodic", AT(s.domain.periodic),
+                  {.default_doc = "all false",
+                   .description = "per axis; a periodic axis has no walls and its length must be a whole "
+                                  "number >= 3 of grid cells (support · spacing), checked by the engine"}));
+  // [output]
+  k.push_back(key("output", "every", AT(s.output.every),
+                  {.unit = "s", .range = kPositive, .description = "simulated time between frames"}));
+  {
+    Info fields{.description = "extra point arrays to write (id, velocity, density and pressure are always "
+                               "written); see Output fields below"};
+    for (auto f : kOutputFields) fields.allowed.push_back(f);
+    k.push_back(key("output", "fields", AT(s.output.fields), std::move(fields)));
+  }
+  k.push_back(key("output", "checkpoint_every", AT(s.output.checkpoint_every),
+                  {.unit = "s", .range = kPositive,
+                   .description = "simulated time between checkpoints; one is also written at the end and on "
+                                  "SIGINT/SIGTERM"}));
+  k.push_back(key("output", "compression", AT(s.output.compression),
+                  {.allowed = {"zlib", "lz4", "none"}, .description = "compression of the VTU data arrays"}));
+  k.push_back(key("output", "boundary", AT(s.output.boundary),
+                  {.description = "also write the wall and obstacle particles once, to boundary.vtu"}));
+  // [[probe]]
+  k.push_back(key("probe", "name", AT(s.probes[i].name),
+                  {.required = true,
+                   .description = "column name in probes.csv; unique, no commas, quotes or spaces"}));
+  k.push_back(key("probe", "kind", AT(s.probes[i].kind),
+                  {.allowed = {"pressure", "velocity", "height"},
+                   .description = "pressure or velocity interpolated at position (SPH interpolation), or height: the "
+                                  "free-surface height on the line through position along −gravity"}));
+  k.push_back(key("probe", "position", AT(s.probes[i].position),
+                  {.unit = "m", .required = true, .description = "sample point, inside the domain"}));
+  return k;
+}
+#pragma GCC diagnostic pop
+
+#undef AT
+
+template <class V>
+void resize_to(V& v, size_t n) {
+  v.resize(n);
+}
+
+}  // namespace
+
+const std::vector<Key>& all_keys() {
+  static const std::vector<Key> k = build_keys();
+  return k;
+}
+
+const std::vector<Section>& all_sections() {
+  static const std::vector<Section> s = {
+      {"simulation", false, "What is simulated and how", nullptr, nullptr},
+      {"time_step", false, "The time step", nullptr, nullptr},
+      {"fluid", false, "Fluid properties and the initial particle lattice", nullptr, nullptr},
+      {"fluid.box", true, "Fluid boxes: any number, and with the spheres at least one fluid shape",
+       [](const Scene& sc) { return sc.fluid.boxes.size(); },
+       [](Scene& sc, size_t n) { resize_to(sc.fluid.boxes, n); }},
+      {"fluid.sphere", true, "Fluid spheres (discs in 2D)", [](const Scene& sc) { return sc.fluid.spheres.size(); },
+       [](Scene& sc, size_t n) { resize_to(sc.fluid.spheres, n); }},
+      {"pcisph", false, "PCISPH iteration (validated always, used only when simulation.solver = \"pcisph\")",
+       nullptr, nullptr},
+      {"guard", false, "When a run is stopped as unstable", nullptr, nullptr},
+      {"obstacle", false, "", nullptr, nullptr},
+      {"obstacle.box", true, "Static solid boxes inside the domain, handled like the walls",
+       [](const Scene& sc) { return sc.obstacles.size(); }, [](Scene& sc, size_t n) { resize_to(sc.obstacles, n); }},
+      {"domain", false, "The region the fluid may occupy, and its walls", nullptr, nullptr},
+      {"output", false, "Frames and checkpoints", nullptr, nullptr},
+      {"probe", true, "Point probes, sampled into probes.csv (column t, then one column per probe)",
+       [](const Scene& sc) { return sc.probes.size(); }, [](Scene& sc, size_t n) { resize_to(sc.probes, n); }},
+  };
+  return s;
+}
+
+const Section* find_section(std::string_view path) {
+  for (const auto& s : all_sections())
+    if (s.path == path) return &s;
+  return nullptr;
+}
+
+const Key* find_key(std::string_view section, std::string_view name) {
+  for (const auto& k : all_keys())
+    if (k.section == section && k.name == name) return &k;
+  return nullptr;
+}
+
+}  // namespace keys
+
+namespace {
+
+using keys::Key;
+using keys::Section;
+using keys::Type;
+using keys::Value;
+using keys::format_number;
+
+constexpr const char* kAxis[3] = {"x", "y", "z"};
+const std::string kSetPrefix = "--set ";
+
+std::string node_kind(const toml::node& n) {
+  switch (n.type()) {
+    case toml::node_type::table: return "a table";
+    case toml::node_type::array: return "an array";
+    case toml::node_type::string: return "a string";
+    case toml::node_type::integer: return "an integer";
+    case toml::node_type::floating_point: return "a float";
+    case toml::node_type::boolean: return "a boolean";
+    case toml::node_type::date: return "a date";
+    case toml::node_type::time: return "a time";
+    case toml::node_type::date_time: return "a date-time";
+    default: return "nothing";
+  }
+}
+
+// "a string ("abc")": the kind, and the value itself for scalars.
+std::string node_desc(const toml::node& n) {
+  std::string d = node_kind(n);
+  if (n.is_value()) {
+    std::string t;
+    if (auto* f = n.as_floating_point()) {
+      t = format_number(f->get());
+    } else {
+      std::ostringstream o;
+      n.visit([&](const auto& v) { o << v; });
+      t = o.str();
+    }
+    if (t.size() > 40) t = t.substr(0, 40) + "...";
+    d += " (" + t + ")";
+  }
+  return d;
+}
+
+std::string quoted_list(const std::vector<std::string_view>& v, std::string_view sep = ", ") {
+  std::string r;
+  for (size_t i = 0; i < v.size(); ++i) r += (i ? std::string(sep) : "") + "\"" + std::string(v[i]) + "\"";
+  return r;
+}
+
+std::vector<std::string> to_strings(const std::vector<std::string_view>& v) {
+  return std::vector<std::string>(v.begin(), v.end());
+}
+
+std::string index_name(std::string_view section, const Section& sec, size_t i) {
+  return sec.array ? std::string(section) + "[" + std::to_string(i) + "]" : std::string(section);
+}
+
+// Every dotted key, for whole-path "did you mean".
+std::vector<std::string> all_dotted() {
+  std::vector<std::string> r;
+  for (const auto& k : keys::all_keys()) r.push_back(k.dotted());
+  return r;
+}
+
+std::string toml_escape(std::string_view s) {
+  std::string r;
+  for (char c : s) {
+    if (c == '"' || c == '\\') {
+      r += '\\';
+      r += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      r += buf;
+    } else {
+      r += c;
+    }
+  }
+  return r;
+}
+
+std::string trim(std::string_view s) {
+  size_t b = 0, e = s.size();
+  while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
+  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
+  return std::string(s.substr(b, e - b));
+}
+
+struct Entry {
+  toml::source_region key_source;
+  const toml::node* node = nullptr;
+};
+
+struct Instance {
+  const toml::table* table = nullptr;
+  std::map<std::string, Entry, std::less<>> values;
+};
+
+class Loader {
+ public:
+  explicit Loader(std::string source) : source_(std::move(source)) {}
+
+  void apply_override(toml::table& root, const std::string& set);
+  Scene load(const toml::table& root);
+
+  [[noreturn]] void fail(const toml::source_region& r, const std::string& msg) const {
+    throw SceneError(where(r) + ": error: " + msg);
+  }
+
+ private:
+  std::string where(const toml::source_region& r) const {
+    if (r.path && r.path->rfind(kSetPrefix, 0) == 0) return *r.path;
+    if (r.begin.line == 0) return source_ + ":1:1";
+    return source_ + ":" + std::to_string(r.begin.line) + ":" + std::to_string(r.begin.column);
+  }
+
+  void walk(const toml::table& t, const std::string& path, const std::string& display, Instance* inst);
+  std::string unknown_key(const std::string& path, const std::string& display, std::string_view leaf) const;
+  Value convert(const Key& k, const toml::node& n, const std::string& name) const;
+  double number(const toml::node& n, const std::string& name) const;
+  void cross_checks(const Scene& s) const;
+
+  const Instance& instance(std::string_view section, size_t i) const { return inst_.find(section)->second[i]; }
+  // Where a value is (its node), else its table, else the file.
+  toml::source_region region(std::string_view section, size_t i, std::string_view name) const {
+    const Instance& in = instance(section, i);
+    auto it = in.values.find(name);
+    if (it != in.values.end()) return it->second.node->source();
+    return in.table ? in.table->source() : toml::source_region{};
+  }
+  bool given(std::string_view section, size_t i, std::string_view name) const {
+    return instance(section, i).values.count(name) != 0;
+  }
+
+  std::string source_;
+  int dim_ = 3;
+  std::map<std::string, std::vector<Instance>, std::less<>> inst_;
+};
+
+std::string Loader::unknown_key(const std::string& path, const std::string& display, std::string_view leaf) const {
+  std::string full = display.empty() ? std::string(leaf) : display + "." + std::string(leaf);
+  // Names in the same table first.
+  std::vector<std::string> local;
+  for (const auto& k : keys::all_keys())
+    if (k.section == path) local.emplace_back(k.name);
+  for (const auto& s : keys::all_sections()) {
+    std::string_view p = s.path;
+    auto dot = p.rfind('.');
+    std::string_view parent = dot == std::string_view::npos ? std::string_view{} : p.substr(0, dot);
+    if (parent == path) local.emplace_back(dot == std::string_view::npos ? p : p.substr(dot + 1));
+  }
+  std::string hint = keys::closest(leaf, local);
+  if (!hint.empty()) hint = display.empty() ? hint : display + "." + hint;
+  if (!hint.empty()) return "unknown key " + full + " (did you mean " + hint + "?)";
+  // A key of an array-of-tables child whose [[header]] is missing.
+  for (const auto& k : keys::all_keys()) {
+    const Section* sec = keys::find_section(k.section);
+    if (k.name == leaf && sec->array && !path.empty() && k.section.rfind(path + ".", 0) == 0 &&
+        k.section.find('.', path.size() + 1) == std::string_view::npos)
+      return "unknown key " + full + " (did you mean " + std::string(k.section) + "[0]." + std::string(leaf) +
+             ", under a [[" + std::string(k.section) + "]] header?)";
+  }
+  if (hint.empty()) {
+    // The same name in another table (a key put in the wrong section).
+    for (const auto& k : keys::all_keys())
+      if (k.name == leaf && !keys::find_section(k.section)->array) {
+        hint = k.dotted();
+        break;
+      }
+  }
+  if (hint.empty()) hint = keys::closest(path.empty() ? std::string(leaf) : path + "." + std::string(leaf), all_dotted());
+  std::string msg = "unknown key " + full;
+  if (!hint.empty()) return msg + " (did you mean " + hint + "?)";
+  if (local.empty()) return msg + ", expected one of the tables in scenes/README.md";
+  std::string list;
+  for (size_t i = 0; i < local.size(); ++i) list += (i ? ", " : "") + local[i];
+  return msg + ", expected one of: " + list;
+}
+
+void Loader::walk(const toml::table& t, const std::string& path, const std::string& display, Instance* inst) {
+  // toml::table is ordered by key; report problems in file order.
+  std::vector<std::pair<const toml::key*, const toml::node*>> entries;
+  for (auto&& [k, n] : t) entries.emplace_back(&k, &n);
+  auto pos = [](const toml::source_region& r) { return std::pair(r.begin.line, r.begin.column); };
+  std::stable_sort(entries.begin(), entries.end(),
+                   [&](const auto& a, const auto& b) { return pos(a.first->source()) < pos(b.first->source()); });
+  for (const auto& [kp, np] : entries) {
+    const toml::key& k = *kp;
+    const toml::node& n = *np;
+    const std::string leaf(k.str());
+    const std::string child = path.empty() ? leaf : path + "." + leaf;
+    const std::string child_display = display.empty() ? leaf : display + "." + leaf;
+    if (const Section* sec = keys::find_section(child)) {
+      if (sec->array) {
+        const toml::array* arr = n.as_array();
+        if (!arr || (!arr->empty() && !arr->is_array_of_tables()))
+          fail(n.source(), child_display + " must be an array of tables ([[" + child + "]]), got " + node_kind(n));
+        auto& v = inst_[child];
+        for (size_t j = 0; j < arr->size(); ++j) {
+          v.push_back(Instance{(*arr)[j].as_table(), {}});
+          walk(*(*arr)[j].as_table(), child, child_display + "[" + std::to_string(j) + "]", &inst_[child].back());
+        }
+      } else {
+        const toml::table* tbl = n.as_table();
+        if (!tbl) fail(n.source(), child_display + " must be a table ([" + child + "]), got " + node_desc(n));
+        Instance& in = inst_[child].front();
+        in.table = tbl;
+        walk(*tbl, child, child_display, &in);
+      }
+    } else if (inst && keys::find_key(path, leaf)) {
+      inst->values[leaf] = Entry{k.source(), &n};
+    } else {
+      fail(k.source(), unknown_key(path, display, leaf));
+    }
+  }
+}
+
+double Loader::number(const toml::node& n, const std::string& name) const {
+  double x;
+  if (auto* i = n.as_integer()) x = static_cast<double>(i->get());
+  else if (auto* f = n.as_floating_point()) x = f->get();
+  else fail(n.source(), name + " must be a number, got " + node_desc(n));
+  if (!std::isfinite(x)) fail(n.source(), name + " must be a finite number (got " + format_number(x) + ")");
+  return x;
+}
+
+Value Loader::convert(const Key& k, const toml::node& n, const std::string& name) const {
+  Value v;
+  auto check_range = [&](double x) {
+    if (!k.range.contains(x)) fail(n.source(), name + " must be " + k.range.text() + " (got " + format_number(x) + ")");
+  };
+  auto fixed_length = [&](const toml::array& a, std::string_view what) {
+    if (static_cast<int>(a.size()) != dim_)
+      fail(n.source(), name + " must have " + std::to_string(dim_) + " " + std::string(what) + " in a " +
+                           std::to_string(dim_) + "D scene (got " + std::to_string(a.size()) + ")");
+  };
+  switch (k.type) {
+    case Type::integer: {
+      auto* i = n.as_integer();
+      if (!i) fail(n.source(), name + " must be an integer, got " + node_desc(n));
+      v.i = i->get();
+      if (!k.allowed.empty()) {
+        std::string got = std::to_string(v.i);
+        if (std::find(k.allowed.begin(), k.allowed.end(), got) == k.allowed.end()) {
+          std::string list;
+          for (size_t j = 0; j < k.allowed.size(); ++j)
+            list += (j ? (j + 1 == k.allowed.size() ? " or " : ", ") : "") + std::string(k.allowed[j]);
+          fail(n.source(), name + " must be " + list + " (got " + got + ")");
+        }
+      }
+      check_range(static_cast<double>(v.i));
+      break;
+    }
+    case Type::real:
+      v.d = number(n, name);
+      check_range(v.d);
+      break;
+    case Type::boolean: {
+      auto* b = n.as_boolean();
+      if (!b) fail(n.source(), name + " must be true or false, got " + node_desc(n));
+      v.b = b->get();
+      break;
+    }
+    case Type::enumeration: {
+      auto* s = n.as_string();
+      if (!s)
+        fail(n.source(), name + " must be a string, one of " + quoted_list(k.allowed) + ", got " + node_desc(n));
+      auto it = std::find(k.allowed.begin(), k.allowed.end(), s->get());
+      if (it == k.allowed.end()) {
+        std::string msg = name + ": unknown value \"" + s->get() + "\", expected one of " + quoted_list(k.allowed);
+        std::string hint = keys::closest(s->get(), to_strings(k.allowed));
+        if (!hint.empty()) msg += " (did you mean \"" + hint + "\"?)";
+        fail(n.source(), msg);
+      }
+      v.i = it - k.allowed.begin();
+      v.s = s->get();
+      break;
+    }
+    case Type::string: {
+      auto* s = n.as_string();
+      if (!s) fail(n.source(), name + " must be a string, got " + node_desc(n));
+      v.s = s->get();
+      if (v.s.empty() || v.s.find_first_of(",\" \t\r\n") != std::string::npos)
+        fail(n.source(), name + " must be a non-empty name without commas, quotes or spaces (got \"" + v.s + "\")");
+      break;
+    }
+    case Type::vector: {
+      auto* a = n.as_array();
+      if (!a) fail(n.source(), name + " must be an array of " + std::to_string(dim_) + " numbers, got " + node_desc(n));
+      fixed_length(*a, "components");
+      for (int j = 0; j < dim_; ++j) v.v[j] = number((*a)[j], name + "[" + std::to_string(j) + "]");
+      break;
+    }
+    case Type::bool_vector: {
+      auto* a = n.as_array();
+      if (!a)
+        fail(n.source(), name + " must be an array of " + std::to_string(dim_) + " booleans, got " + node_desc(n));
+      fixed_length(*a, "components");
+      for (int j = 0; j < dim_; ++j) {
+        auto* b = (*a)[j].as_boolean();
+        if (!b)
+          fail((*a)[j].source(),
+               name + "[" + std::to_string(j) + "] must be true or false, got " + node_desc((*a)[j]));
+        v.bv[j] = b->get();
+      }
+      break;
+    }
+    case Type::string_list: {
+      auto* a = n.as_array();
+      if (!a) fail(n.source(), name + " must be an array of strings, got " + node_desc(n));
+      for (size_t j = 0; j < a->size(); ++j) {
+        const toml::node& e = (*a)[j];
+        const std::string ename = name + "[" + std::to_string(j) + "]";
+        auto* s = e.as_string();
+        if (!s) fail(e.source(), ename + " must be a string, got " + node_desc(e));
+        if (std::find(k.allowed.begin(), k.allowed.end(), s->get()) == k.allowed.end()) {
+          std::string msg = name + ": unknown entry \"" + s->get() + "\", expected one of " + quoted_list(k.allowed);
+          std::string hint = keys::closest(s->get(), to_strings(k.allowed));
+          if (!hint.empty()) msg += " (did you mean \"" + hint + "\"?)";
+          fail(e.source(), msg);
+        }
+        if (std::find(v.list.begin(), v.list.end(), s->get()) != v.list.end())
+          fail(e.source(), name + " lists \"" + s->get() + "\" twice, expected each entry once");
+        v.list.push_back(s->get());
+      }
+      break;
+    }
+  }
+  return v;
+}
+
+void Loader::cross_checks(const Scene& s) const {
+  const int d = s.simulation.dimension;
+  const auto& dom = s.domain;
+  double extent = 0;
+  for (int a = 0; a < d; ++a) extent = std::max(extent, std::abs(dom.max[a] - dom.min[a]));
+  const double eps = 1e-9 * std::max(extent, 1e-300);
+
+  auto ordered = [&](std::string_view section, size_t i, const std::string& name, const Vec3& lo, const Vec3& hi) {
+    for (int a = 0; a < d; ++a)
+      if (!(lo[a] < hi[a]))
+        fail(region(section, i, "max"), name + " is empty or inverted on the " + kAxis[a] + " axis (min " +
+                                            format_number(lo[a]) + ", max " + format_number(hi[a]) +
+                                            "), expected min < max on every axis");
+  };
+  // Derived bounds (sphere extents) print without rounding noise.
+  auto num = [](double x) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.12g", x);
+    return std::string(buf);
+  };
+  // r_lo / r_hi: where the lower / upper bound came from.
+  auto inside = [&](const toml::source_region& r_lo, const toml::source_region& r_hi, const std::string& what,
+                    const Vec3& lo, const Vec3& hi) {
+    for (int a = 0; a < d; ++a)
+      if (lo[a] < dom.min[a] - eps || hi[a] > dom.max[a] + eps) {
+        std::string span;
+        if (lo[a] == hi[a]) {
+          span = kAxis[a];
+          span += " = ";
+          span += num(lo[a]);
+        } else {
+          span = "[";
+          span += num(lo[a]);
+          span += ", ";
+          span += num(hi[a]);
+          span += "]";
+        }
+        fail(lo[a] < dom.min[a] - eps ? r_lo : r_hi,
+             what + " reaches outside the domain on the " + kAxis[a] + " axis (" + span + " is not inside [" +
+                 num(dom.min[a]) + ", " + num(dom.max[a]) + "]), expected it inside domain.min..domain.max");
+      }
+  };
+  ordered("domain", 0, "the domain", dom.min, dom.max);
+
+  if (s.fluid.boxes.empty() && s.fluid.spheres.empty())
+    fail(instance("fluid", 0).table ? instance("fluid", 0).table->source() : toml::source_region{},
+         "the scene has no fluid, expected at least one [[fluid.box]] or [[fluid.sphere]]");
+
+  bool any_speed = false;
+  for (size_t i = 0; i < s.fluid.boxes.size(); ++i) {
+    const auto& b = s.fluid.boxes[i];
+    const std::string name = "fluid.box[" + std::to_string(i) + "]";
+    ordered("fluid.box", i, name, b.min, b.max);
+    inside(region("fluid.box", i, "min"), region("fluid.box", i, "max"), name, b.min, b.max);
+    double speed = 0;
+    for (double c : b.velocity) speed += c * c;
+    if (b.taylor_green) {
+      if (!(b.velocity_amplitude > 0))
+        fail(region("fluid.box", i, "velocity_field"),
+             name + ".velocity_field = \"taylor_green\" needs velocity_amplitude > 0 (got " +
+                 format_number(b.velocity_amplitude) + ")");
+      if (speed > 0)
+        fail(region("fluid.box", i, "velocity"),
+             name + " has both velocity and velocity_field, expected one of the two");
+    } else if (b.velocity_amplitude != 0) {
+      fail(region("fluid.box", i, "velocity_amplitude"),
+           name + ".velocity_amplitude has no effect, expected velocity_field = \"taylor_green\" with it");
+    }
+    any_speed = any_speed || speed > 0 || b.taylor_green;
+  }
+  for (size_t i = 0; i < s.fluid.spheres.size(); ++i) {
+    const auto& sp = s.fluid.spheres[i];
+    Vec3 lo{}, hi{};
+    for (int a = 0; a < d; ++a) lo[a] = sp.center[a] - sp.radius, hi[a] = sp.center[a] + sp.radius;
+    inside(region("fluid.sphere", i, "center"), region("fluid.sphere", i, "center"), "fluid.sphere[" + std::to_string(i) + "]", lo, hi);
+    for (double c : sp.velocity) any_speed = any_speed || c != 0;
+  }
+  for (size_t i = 0; i < s.obstacles.size(); ++i) {
+    const auto& o = s.obstacles[i];
+    const std::string name = "obstacle.box[" + std::to_string(i) + "]";
+    ordered("obstacle.box", i, name, o.min, o.max);
+    inside(region("obstacle.box", i, "min"), region("obstacle.box", i, "max"), name, o.min, o.max);
+  }
+
+  double g2 = 0;
+  for (double c : s.simulation.gravity) g2 += c * c;
+  if (s.fluid.speed_of_sound == 0 && g2 == 0 && !any_speed)
+    fail(region("fluid", 0, "speed_of_sound"),
+         "fluid.speed_of_sound is 0 and cannot be derived (gravity and every initial velocity are 0), expected "
+         "fluid.speed_of_sound > 0");
+
+  if (s.pcisph.min_iterations > s.pcisph.max_iterations)
+    fail(region("pcisph", 0, given("pcisph", 0, "min_iterations") ? "min_iterations" : "max_iterations"),
+         "pcisph.min_iterations (" + std::to_string(s.pcisph.min_iterations) + ") is above pcisph.max_iterations (" +
+             std::to_string(s.pcisph.max_iterations) + "), expected min_iterations <= max_iterations");
+
+  for (size_t i = 0; i < s.probes.size(); ++i) {
+    const auto& p = s.probes[i];
+    const std::string name = "probe[" + std::to_string(i) + "]";
+    for (size_t j = 0; j < i; ++j)
+      if (s.probes[j].name == p.name)
+        fail(region("probe", i, "name"), name + ".name \"" + p.name + "\" is already used by probe[" +
+                                             std::to_string(j) + "], expected unique probe names");
+    inside(region("probe", i, "position"), region("probe", i, "position"), name + ".position", p.position,
+           p.position);
+    if (p.kind == ProbeKind::height && g2 == 0)
+      fail(region("probe", i, "kind"), name + ".kind = \"height\" needs a nonzero simulation.gravity");
+  }
+}
+
+Scene Loader::load(const toml::table& root) {
+  inst_.clear();
+  for (const auto& sec : keys::all_sections()) {
+    auto& v = inst_[std::string(sec.path)];
+    if (!sec.array) v.push_back(Instance{});
+  }
+  walk(root, "", "", nullptr);
+
+  Scene s;
+  s.source = source_;
+  for (const auto& sec : keys::all_sections())
+    if (sec.array) sec.resize(s, inst_[std::string(sec.path)].size());
+
+  for (const Key& k : keys::all_keys()) {
+    const Section& sec = *keys::find_section(k.section);
+    const auto& instances = inst_[std::string(k.section)];
+    for (size_t i = 0; i < instances.size(); ++i) {
+      const Instance& in = instances[i];
+      const std::string name = index_name(k.section, sec, i) + "." + std::string(k.name);
+      auto it = in.values.find(k.name);
+      if (it == in.values.end()) {
+        if (k.required) {
+          std::string expected = k.type == Type::vector ? "an array of " + std::to_string(dim_) + " numbers"
+                                 : k.type == Type::integer && !k.allowed.empty() ? "2 or 3"
+                                 : k.type == Type::string ? "a name"
+                                                          : "a number";
+          if (!k.unit.empty()) expected += " [" + std::string(k.unit) + "]";
+          fail(in.table ? in.table->source() : toml::source_region{},
+               name + " is missing, expected " + expected + " (a required key)");
+        }
+        continue;
+      }
+      Value v = convert(k, *it->second.node, name);
+      k.set(s, i, v);
+      if (k.section == "simulation" && k.name == "dimension") dim_ = static_cast<int>(v.i);
+    }
+  }
+  // z is 0 in 2D scenes (vectors were read with two components; gravity's default has z = 0 already).
+  cross_checks(s);
+
+  s.resolved_json = keys::resolved_json(s);
+  s.hash = keys::fnv1a_hex(s.resolved_json);
+  return s;
+}
+
+void Loader::apply_override(toml::table& root, const std::string& set) {
+  const std::string label = kSetPrefix + set;
+  auto bad = [&](const std::string& msg) -> SceneError { return SceneError(label + ": error: " + msg); };
+  const size_t eq = set.find('=');
+  if (eq == std::string::npos) throw bad("expected KEY=VALUE, e.g. --set fluid.spacing=0.005");
+  const std::string path = trim(std::string_view(set).substr(0, eq));
+  const std::string value_text = trim(std::string_view(set).substr(eq + 1));
+
+  // Path segments: name or name[index].
+  struct Segment {
+    std::string name;
+    long index = -1;
+  };
+  std::vector<Segment> segs;
+  {
+    size_t p = 0;
+    while (true) {
+      size_t dot = path.find('.', p);
+      std::string part = path.substr(p, dot == std::string::npos ? std::string::npos : dot - p);
+      Segment sg;
+      auto br = part.find('[');
+      sg.name = part.substr(0, br);
+      bool ok = !sg.name.empty() && std::all_of(sg.name.begin(), sg.name.end(), [](char c) {
+        return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+      });
+      if (br != std::string::npos) {
+        std::string idx = part.substr(br + 1);
+        ok = ok && idx.size() >= 2 && idx.back() == ']' &&
+             std::all_of(idx.begin(), idx.end() - 1, [](char c) { return std::isdigit(static_cast<unsigned char>(c)); });
+        if (ok) sg.index = std::stol(idx.substr(0, idx.size() - 1));
+      }
+      if (!ok) throw bad("malformed key \"" + path + "\", expected a dotted key such as fluid.spacing or fluid.box[0].max");
+      segs.push_back(sg);
+      if (dot == std::string::npos) break;
+      p = dot + 1;
+    }
+  }
+
+  // Validate the path against the key table before touching the scene.
+  std::string norm;
+  auto unknown = [&](const std::string& shown, const std::string& normalised) {
+    std::string hint = keys::closest(normalised, all_dotted());
+    std::vector<std::string> secs;
+    for (const auto& s : keys::all_sections()) secs.emplace_back(s.path);
+    if (hint.empty()) hint = keys::closest(normalised, secs);
+    return bad("unknown key " + shown + (hint.empty() ? ", expected a key listed in scenes/README.md"
+                                                        : " (did you mean " + hint + "?)"));
+  };
+  std::string norm_all;
+  for (size_t i = 0; i < segs.size(); ++i) {
+    if (i) norm_all += '.';
+    norm_all += segs[i].name;
+  }
+  for (size_t i = 0; i + 1 < segs.size(); ++i) {
+    if (i) norm += '.';
+    norm += segs[i].name;
+    const Section* sec = keys::find_section(norm);
+    if (!sec) throw unknown(path, norm_all);
+    if (sec->array && segs[i].index < 0)
+      throw bad(norm + " is an array of tables, expected an index such as " + norm + "[0]");
+    if (!sec->array && segs[i].index >= 0) throw bad(norm + " is a table, not an array, expected no index");
+  }
+  const Segment& last = segs.back();
+  const std::string full = norm.empty() ? last.name : norm + "." + last.name;
+  const Section* whole = keys::find_section(full);
+  if (keys::find_key(norm, last.name)) {
+    if (last.index >= 0) throw bad(full + " takes no index");
+  } else if (!(whole && whole->array && last.index >= 0)) {
+    throw unknown(path, norm_all);
+  }
+
+  // The value: TOML if it parses, else a bare string. Its nodes carry the --set as their source.
+  toml::table vt;
+  bool parsed = false;
+  try {
+    vt = toml::parse("v = " + value_text, label);
+    parsed = vt.size() == 1 && vt.contains("v");
+  } catch (const toml::parse_error&) {
+    parsed = false;
+  }
+  if (!parsed) vt = toml::parse("v = \"" + toml_escape(value_text) + "\"", label);
+  toml::node* value = vt.get("v");
+
+  // Walk to the containing table, creating what is missing; indexed arrays may grow by one.
+  toml::table* t = &root;
+  std::string at;
+  auto step = [&](const Segment& sg, bool leaf_is_element) -> toml::table* {
+    if (!at.empty()) at += '.';
+    at += sg.name;
+    if (sg.index < 0) {
+      toml::node* n = t->get(sg.name);
+      if (!n) n = &t->insert_or_assign(sg.name, toml::table{}).first->second;
+      if (!n->is_table()) throw bad(at + " is " + node_kind(*n) + " in the scene, expected a table");
+      return n->as_table();
+    }
+    toml::node* n = t->get(sg.name);
+    if (!n) n = &t->insert_or_assign(sg.name, toml::array{}).first->second;
+    toml::array* arr = n->as_array();
+    if (!arr) throw bad(at + " is " + node_kind(*n) + " in the scene, expected an array of tables");
+    const size_t idx = static_cast<size_t>(sg.index);
+    if (idx > arr->size())
+      throw bad(at + " has " + std::to_string(arr->size()) + " entries, index " + std::to_string(idx) +
+                " is out of range (expected at most " + std::to_string(arr->size()) + ", which appends one)");
+    if (leaf_is_element) return nullptr;
+    if (idx == arr->size()) arr->push_back(toml::table{});
+    toml::table* e = (*arr)[idx].as_table();
+    if (!e) throw bad(at + "[" + std::to_string(idx) + "] is " + node_kind((*arr)[idx]) + ", expected a table");
+    return e;
+  };
+  for (size_t i = 0; i + 1 < segs.size(); ++i) t = step(segs[i], false);
+  if (last.index >= 0) {
+    // A whole array element: --set 'fluid.box[1]={min=[...], max=[...]}'.
+    if (!value->is_table()) throw bad(full + "[" + std::to_string(last.index) + "] must be a table, got " + node_kind(*value));
+    step(last, true);
+    toml::array* arr = t->get(last.name)->as_array();
+    const size_t idx = static_cast<size_t>(last.index);
+    if (idx == arr->size()) arr->push_back(std::move(*value->as_table()));
+    else arr->replace(arr->cbegin() + static_cast<std::ptrdiff_t>(idx), std::move(*value->as_table()));
+    return;
+  }
+  value->visit([&](auto& v) { t->insert_or_assign(last.name, std::move(v)); });
+}
+
+toml::table parse_toml(std::string_view text, const std::string& source_name) {
+  try {
+    return toml::parse(text, source_name);
+  } catch (const toml::parse_error& e) {
+    const auto& r = e.source();
+    std::string where = source_name + ":" + std::to_string(std::max<uint32_t>(1, r.begin.line)) + ":" +
+                        std::to_string(std::max<uint32_t>(1, r.begin.column));
+    std::string d(e.description());
+    std::replace(d.begin(), d.end(), '\n', ' ');
+    throw SceneError(where + ": error: invalid TOML: " + d);
+  }
+}
+
+toml::table load_root(std::string_view text, const std::string& source_name, Loader& loader,
+                      const std::vector<std::string>& overrides) {
+  toml::table root = parse_toml(text, source_name);
+  for (const auto& o : overrides) loader.apply_override(root, o);
+  return root;
+}
+
+void json_to_toml(const nlohmann::json& j, toml::table& out, const std::string& source_name);
+
+std::unique_ptr<toml::node> json_node(const nlohmann::json& j, const std::string& source_name) {
+  if (j.is_object()) {
+    auto t = std::make_unique<toml::table>();
+    json_to_toml(j, *t, source_name);
+    return t;
+  }
+  if (j.is_array()) {
+    auto a = std::make_unique<toml::array>();
+    for (const auto& e : j) {
+      auto n = json_node(e, source_name);
+      n->visit([&](auto& v) { a->push_back(std::move(v)); });
+    }
+    return a;
+  }
+  if (j.is_boolean()) return std::make_unique<toml::value<bool>>(j.get<bool>());
+  if (j.is_number_integer()) return std::make_unique<toml::value<int64_t>>(j.get<int64_t>());
+  if (j.is_number_float()) return std::make_unique<toml::value<double>>(j.get<double>());
+  if (j.is_string()) return std::make_unique<toml::value<std::string>>(j.get<std::string>());
+  throw SceneError(source_name + ":1:1: error: the resolved scene holds a null value, expected numbers, strings, "
+                                 "booleans, arrays and objects");
+}
+
+void json_to_toml(const nlohmann::json& j, toml::table& out, const std::string& source_name) {
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    auto n = json_node(it.value(), source_name);
+    n->visit([&](auto& v) { out.insert_or_assign(it.key(), std::move(v)); });
+  }
+}
+
+}  // namespace
+
+namespace keys {
+
+nlohmann::ordered_json value_json(const Key& k, const Value& v, int dim) {
+  switch (k.type) {
+    case Type::integer: return v.i;
+    case Type::real: return v.d;
+    case Type::boolean: return v.b;
+    case Type::enumeration: return std::string(k.allowed[static_cast<size_t>(v.i)]);
+    case Type::string: return v.s;
+    case Type::vector: {
+      auto a = nlohmann::ordered_json::array();
+      for (int i = 0; i < dim; ++i) a.push_back(v.v[i]);
+      return a;
+    }
+    case Type::bool_vector: {
+      auto a = nlohmann::ordered_json::array();
+      for (int i = 0; i < dim; ++i) a.push_back(static_cast<bool>(v.bv[i]));
+      return a;
+    }
+    case Type::string_list: {
+      auto a = nlohmann::ordered_json::array();
+      for (const auto& e : v.list) a.push_back(e);
+      return a;
+    }
+  }
+  return {};
+}
+
+std::string resolved_json(const Scene& s) {
+  nlohmann::ordered_json root = nlohmann::ordered_json::object();
+  const int dim = s.simulation.dimension;
+  for (const auto& sec : all_sections()) {
+    nlohmann::ordered_json* parent = &root;
+    std::string_view p = sec.path;
+    for (auto dot = p.find('.'); dot != std::string_view::npos; dot = p.find('.')) {
+      parent = &(*parent)[std::string(p.substr(0, dot))];
+      p = p.substr(dot + 1);
+    }
+    const std::string last(p);
+    auto fill = [&](nlohmann::ordered_json& obj, size_t i) {
+      for (const auto& k : all_keys())
+        if (k.section == sec.path) obj[std::string(k.name)] = value_json(k, k.get(s, i), dim);
+    };
+    if (sec.array) {
+      auto arr = nlohmann::ordered_json::array();
+      for (size_t i = 0; i < sec.count(s); ++i) {
+        auto obj = nlohmann::ordered_json::object();
+        fill(obj, i);
+        arr.push_back(std::move(obj));
+      }
+      (*parent)[last] = std::move(arr);
+    } else {
+      auto& obj = (*parent)[last];
+      if (obj.is_null()) obj = nlohmann::ordered_json::object();
+      fill(obj, 0);
+    }
+  }
+  return root.dump(2);
+}
+
+std::string fnv1a_hex(std::string_view text) {
+  uint64_t h = 14695981039346656037ull;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+}  // namespace keys
+
+Scene load_scene_text(std::string_view toml, const std::string& source_name,
+                      const std::vector<std::string>& overrides) {
+  Loader loader(source_name);
+  toml::table root = load_root(toml, source_name, loader, overrides);
+  return loader.load(root);
+}
+
+Scene load_scene_file(const std::string& path, const std::vector<std::string>& overrides) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SceneError(path + ": error: cannot open the scene file, expected a readable TOML file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw SceneError(path + ": error: cannot read the scene file");
+  return load_scene_text(text.str(), path, overrides);
+}
+
+Scene load_scene_json(std::string_view resolved_json, const std::string& source_name) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(resolved_json);
+  } catch (const nlohmann::json::exception& e) {
+    throw SceneError(source_name + ":1:1: error: invalid JSON: " + std::string(e.what()));
+  }
+  if (!j.is_object()) throw SceneError(source_name + ":1:1: error: the resolved scene must be a JSON object");
+  toml::table root;
+  json_to_toml(j, root, source_name);
+  Loader loader(source_name);
+  return loader.load(root);
+}
+
+}  // namespace vksph::io
