@@ -1,0 +1,116 @@
+#include "io/frame_writer.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+
+#include "io/vtu.h"
+
+namespace vksph::io {
+
+namespace fs = std::filesystem;
+
+std::string frame_file_name(uint64_t index) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "particles/frame_%06llu.vtu", static_cast<unsigned long long>(index));
+  return buf;
+}
+
+namespace {
+
+std::string make_particles_dir(const std::string& dir) {
+  std::error_code ec;
+  fs::create_directories(fs::path(dir) / "particles", ec);
+  if (ec) throw std::runtime_error(dir + "/particles: cannot create directory: " + ec.message());
+  return (fs::path(dir) / "particles.pvd").string();
+}
+
+}  // namespace
+
+FrameWriter::FrameWriter(std::string run_dir, Compression compression, size_t capacity,
+                         std::function<void(const Frame&)> after_write)
+    : dir_(std::move(run_dir)),
+      compression_(compression),
+      capacity_(capacity == 0 ? 1 : capacity),
+      after_write_(std::move(after_write)),
+      pvd_(make_particles_dir(dir_)),
+      thread_([this] { run(); }) {}
+
+FrameWriter::~FrameWriter() {
+  {
+    std::unique_lock lk(m_);
+    cv_.wait(lk, [&] { return error_ || (queue_.empty() && in_flight_ == 0); });
+    stop_ = true;
+  }
+  cv_.notify_all();
+  thread_.join();
+}
+
+void FrameWriter::rethrow_locked() {
+  if (error_) std::rethrow_exception(error_);
+}
+
+void FrameWriter::push(Frame&& frame) {
+  std::unique_lock lk(m_);
+  cv_.wait(lk, [&] { return error_ || queue_.size() + in_flight_ < capacity_; });
+  rethrow_locked();
+  queue_.push_back(std::move(frame));
+  lk.unlock();
+  cv_.notify_all();
+}
+
+void FrameWriter::flush() {
+  std::unique_lock lk(m_);
+  cv_.wait(lk, [&] { return error_ || (queue_.empty() && in_flight_ == 0); });
+  rethrow_locked();
+}
+
+uint64_t FrameWriter::frames_written() const {
+  std::lock_guard lk(m_);
+  return written_;
+}
+
+void FrameWriter::write_boundary(const Frame& boundary) {
+  write_vtu((fs::path(dir_) / "boundary.vtu").string(), boundary, compression_);
+}
+
+void FrameWriter::truncate_after(double t) {
+  flush();
+  for (const auto& e : pvd_.truncate_after(t)) {
+    std::error_code ec;
+    fs::remove(fs::path(dir_) / e.file, ec);
+  }
+}
+
+void FrameWriter::run() {
+  for (;;) {
+    Frame f;
+    {
+      std::unique_lock lk(m_);
+      cv_.wait(lk, [&] { return stop_ || !queue_.empty(); });
+      if (queue_.empty()) return;  // stop_ and nothing left
+      f = std::move(queue_.front());
+      queue_.pop_front();
+      in_flight_ = 1;
+    }
+    try {
+      const std::string rel = frame_file_name(f.index);
+      write_vtu((fs::path(dir_) / rel).string(), f, compression_);
+      pvd_.add(f.time, rel);
+      if (after_write_) after_write_(f);
+      std::lock_guard lk(m_);
+      in_flight_ = 0;
+      ++written_;
+    } catch (...) {
+      std::lock_guard lk(m_);
+      error_ = std::current_exception();
+      queue_.clear();
+      in_flight_ = 0;
+    }
+    cv_.notify_all();
+    std::lock_guard lk(m_);
+    if (error_) return;  // stopped: push() and flush() rethrow from now on
+  }
+}
+
+}  // namespace vksph::io

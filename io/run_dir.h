@@ -1,0 +1,59 @@
+// The run directory (DESIGN.md §3.1 -o rules, §3.2 contents): preparing it, run.json, log.csv, probes.csv.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace vksph::io {
+
+// A -o DIR that cannot be used (exit 2 at the command line, nothing written).
+struct RunDirError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Validates DIR without touching anything: DIR may be missing (its nearest existing parent must
+// be a writable directory), an empty directory, or an earlier vksph run (holds run.json).
+// Throws RunDirError otherwise.
+void check_run_dir(const std::string& dir);
+
+// check_run_dir, then: creates a missing DIR, or removes an earlier run's vksph outputs
+// (particles/, particles.pvd, log.csv, probes.csv, run.json, checkpoint/, surface*, boundary.vtu)
+// and keeps anything else. Throws RunDirError.
+void prepare_run_dir(const std::string& dir);
+
+// DIR/run.json, pretty-printed, replaced atomically.
+void write_run_json(const std::string& dir, const nlohmann::json& j);
+// Parses DIR/run.json; throws std::runtime_error naming the file.
+nlohmann::json read_run_json(const std::string& dir);
+
+// A CSV table kept in memory and rewritten atomically, whole, on every append (log.csv,
+// probes.csv). Numbers are printed with %.9g; the first column is the simulated time t.
+class CsvLog {
+ public:
+  // Writes the header row at once.
+  CsvLog(std::string path, std::vector<std::string> columns);
+
+  // Appends one row (as many values as columns; std::invalid_argument otherwise) and rewrites.
+  void append(std::vector<double> row);
+
+  const std::string& path() const { return path_; }
+  const std::vector<std::string>& columns() const { return columns_; }
+  const std::vector<std::vector<double>>& rows() const { return rows_; }
+
+  // Resume: reads an existing file, keeps the rows with t <= keep_rows_with_t_le, rewrites it.
+  // Throws std::runtime_error naming path when the file is missing or malformed.
+  static CsvLog resume(const std::string& path, double keep_rows_with_t_le);
+
+ private:
+  CsvLog() = default;
+  void write() const;
+
+  std::string path_;
+  std::vector<std::string> columns_;
+  std::vector<std::vector<double>> rows_;
+};
+
+}  // namespace vksph::io
