@@ -23,13 +23,24 @@ NeighbourGrid::NeighbourGrid(gpu::Context& ctx, uint32_t count, uint32_t cell_co
       cell_key_(ctx, uint64_t(count) * 4, prefix + "cell_key"),
       pairs_(ctx, uint64_t(padded_) * 8, prefix + "pairs"),
       cell_start_(ctx, uint64_t(cell_count) * 4, prefix + "cell_start"),
-      cell_end_(ctx, uint64_t(cell_count) * 4, prefix + "cell_end") {}
+      cell_end_(ctx, uint64_t(cell_count) * 4, prefix + "cell_end") {
+  if (sort_ == GridSort::counting) {
+    cell_counts_ = std::make_unique<gpu::Buffer>(ctx, (uint64_t(cell_count) + 1) * 4, prefix + "cell_count");
+    cell_rank_ = std::make_unique<gpu::Buffer>(ctx, uint64_t(count) * 4, prefix + "cell_rank");
+    scan_ = std::make_unique<gpu::ExclusiveScan>(ctx, *cell_counts_, uint64_t(cell_count) + 1);
+  }
+}
 
-uint64_t NeighbourGrid::bytes() const { return cell_key_.size() + pairs_.size() + cell_start_.size() + cell_end_.size(); }
+uint64_t NeighbourGrid::bytes() const {
+  uint64_t b = cell_key_.size() + pairs_.size() + cell_start_.size() + cell_end_.size();
+  if (cell_counts_) b += cell_counts_->size() + cell_rank_->size() + scan_->blocks().size();
+  return b;
+}
 
 void NeighbourGrid::bind(gpu::Bindings& set) const {
   set.bind(gpu::B_CELL_KEY, cell_key_).bind(gpu::B_PAIRS, pairs_).bind(gpu::B_CELL_START, cell_start_)
       .bind(gpu::B_CELL_END, cell_end_);
+  if (cell_counts_) set.bind(gpu::B_CELL_COUNT, *cell_counts_).bind(gpu::B_CELL_RANK, *cell_rank_);
 }
 
 void NeighbourGrid::record_hash(gpu::Stream& s, const gpu::Bindings& set, const PassConfig& cfg) const {
@@ -40,6 +51,18 @@ void NeighbourGrid::record_hash(gpu::Stream& s, const gpu::Bindings& set, const 
 }
 
 void NeighbourGrid::record_sort(gpu::Stream& s, const gpu::Bindings& set) const {
+  if (sort_ == GridSort::counting) {
+    // histogram (atomics) -> exclusive scan -> scatter -> order inside each cell by index
+    gpu::Push p{};
+    p.n = count_;
+    p.a = cell_count_;
+    s.fill(*cell_counts_, 0);
+    s.dispatch(ctx_->pipeline("count_cells"), set, p, count_);
+    scan_->record(s, cell_count_ + 1);
+    s.dispatch(ctx_->pipeline("scatter_cells"), set, p, count_);
+    s.dispatch(ctx_->pipeline("sort_cells"), set, p, uint64_t(cell_count_) + 1);
+    return;
+  }
   // Bitonic network over the padded pairs: log2(n) (log2(n) + 1) / 2 stages.
   const auto& pipe = ctx_->pipeline("bitonic_sort");
   gpu::Push p{};

@@ -3,7 +3,10 @@
 // the gather of the particle fields into sorted order.
 #pragma once
 
+#include <memory>
+
 #include "engine/gpu/context.h"
+#include "engine/gpu/primitives.h"
 #include "engine/scene.h"
 
 namespace vksph {
@@ -40,6 +43,7 @@ class NeighbourGrid {
   uint32_t padded() const { return padded_; }
   const gpu::Buffer& pairs() const { return pairs_; }
   gpu::Buffer& pairs() { return pairs_; }
+  gpu::Buffer& cell_key() { return cell_key_; }
   const gpu::Buffer& cell_start() const { return cell_start_; }
   const gpu::Buffer& cell_end() const { return cell_end_; }
   uint64_t bytes() const;
@@ -48,7 +52,14 @@ class NeighbourGrid {
   gpu::Context* ctx_;
   uint32_t count_, padded_, cell_count_;
   GridSort sort_;
+ public:
+  GridSort sort() const { return sort_; }
+
+ private:
   gpu::Buffer cell_key_, pairs_, cell_start_, cell_end_;
+  // counting sort only: per-cell counts (+1 bin for outside), per-particle slots, their scan
+  std::unique_ptr<gpu::Buffer> cell_counts_, cell_rank_;
+  std::unique_ptr<gpu::ExclusiveScan> scan_;
 };
 
 }  // namespace vksph

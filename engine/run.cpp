@@ -150,7 +150,7 @@ RunResult run_simulation(const RunOptions& opt) {
     info["wall_s"] = wall();
     info["steps"] = steps;
     nlohmann::json ms = nlohmann::json::object();
-    for (const auto& [k, v] : sim->pass_ms()) ms[k] = v;
+    for (const auto& [k, v] : sim->pass_ms_per_step()) ms[k] = v;
     info["pass_ms"] = ms;
     io::write_run_json(dir, info);
   };
@@ -254,8 +254,8 @@ RunResult run_simulation(const RunOptions& opt) {
     uint64_t here = res.steps - (ckpt ? ckpt->step : 0);
     res.mean_dt = here ? dt_sum / double(here) : 0;
     double gpu_ms = 0;
-    for (const auto& [k, v] : sim->pass_ms()) gpu_ms += v;
-    res.gpu_s = gpu_ms / 1000;
+    for (const auto& [k, v] : sim->pass_ms_per_step()) gpu_ms += v;
+    res.gpu_s = gpu_ms * double(here) / 1000;  // estimated from the timed steps
     info["frames"] = frame_index;
     info["simulated_time"] = sim->time();
     write_info(status, sim->steps());

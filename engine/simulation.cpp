@@ -143,6 +143,7 @@ Simulation::Simulation(gpu::Context& ctx, const Model& model, bool timing, const
       .bind(gpu::B_STATS, *stats_buf_);
   boundary_grid_->bind(b);
 
+  timing_ = timing;
   stream_ = std::make_unique<gpu::Stream>(ctx, timing);
   upload_params();
   set_clock(0, 0);
@@ -264,6 +265,7 @@ void Simulation::set_state(const std::vector<Vec3>& position, const std::vector<
     for (uint32_t i = 0; i < boundary_count_; ++i) bid[i] = i;
     boundary_->id.upload(bid.data(), bid.size() * 4);
   }
+  stream_->set_timing(false);  // setup is not a step
   stream_->begin();
   if (boundary_count_ > 0) {
     stream_->fill(boundary_->velocity, 0);
@@ -305,6 +307,9 @@ void Simulation::step(double dt) {
   std::memcpy(&bits, &dt, 8);
   p.dt_lo = static_cast<uint32_t>(bits);
   p.dt_hi = static_cast<uint32_t>(bits >> 32);
+  bool timed = timing_ && steps_ % 8 == 0;
+  stream_->set_timing(timed);
+  timed_steps_ += timed;
   stream_->begin();
   stream_->fill(*stats_buf_, 0);
   stream_->fill(*stats_buf_, gpu::NO_PARTICLE, offsetof(gpu::Stats, bad_id), 4);
@@ -495,5 +500,12 @@ void Simulation::restore_raw_state(const std::vector<uint8_t>& position, const s
 }
 
 const std::map<std::string, double>& Simulation::pass_ms() const { return stream_->pass_ms(); }
+
+std::map<std::string, double> Simulation::pass_ms_per_step() const {
+  std::map<std::string, double> out;
+  if (timed_steps_ == 0) return out;
+  for (const auto& [k, v] : stream_->pass_ms()) out[k] = v / double(timed_steps_);
+  return out;
+}
 
 }  // namespace vksph

@@ -92,6 +92,8 @@ class Simulation {
   // a list longer than max_per_particle ends with UINT32_MAX.
   std::vector<std::vector<uint32_t>> neighbour_lists(uint32_t max_per_particle) const;
   const std::map<std::string, double>& pass_ms() const;
+  // Mean GPU milliseconds per step for each pass, over the timed steps (every 8th).
+  std::map<std::string, double> pass_ms_per_step() const;
   gpu::Context& context() { return *ctx_; }
   const ParticleBuffers& fluid_buffers() const { return *fluid_; }
   const NeighbourGrid& fluid_grid() const { return *grid_; }
@@ -117,6 +119,8 @@ class Simulation {
   uint64_t steps_ = 0;
   StepStats stats_;
   uint32_t partial_count_ = 1;
+  bool timing_ = false;
+  uint64_t timed_steps_ = 0;
 
   std::unique_ptr<gpu::Buffer> params_, acceleration_, density_, pressure_, stats_buf_, partials_;
   std::unique_ptr<gpu::Buffer> neighbour_count_, dummy_;

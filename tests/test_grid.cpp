@@ -36,10 +36,19 @@ std::vector<std::pair<uint32_t, uint32_t>> make_pairs(uint32_t n, Keys kind) {
 
 class Sort : public GpuTest, public ::testing::WithParamInterface<std::tuple<uint32_t, Keys>> {};
 
-TEST_P(Sort, BitonicMatchesStdSortAndIsAPermutation) {
+TEST_P(Sort, BitonicAndCountingMatchStdSortAndArePermutations) {
   auto [n, kind] = GetParam();
   auto pairs = make_pairs(n, kind);
-  NeighbourGrid grid(ctx(), n, 1, GridSort::bitonic, "t_");
+  for (GridSort method : {GridSort::bitonic, GridSort::counting}) {
+  SCOPED_TRACE(method == GridSort::bitonic ? "bitonic" : "counting");
+  // The counting sort orders each cell by an insertion sort in one invocation: bins of
+  // thousands of keys are beyond it (lavapipe caps a shader loop at 65535 iterations).
+  if (method == GridSort::counting && (kind == Keys::equal || kind == Keys::few) && n > 2048) continue;
+  uint32_t cells = std::max<uint32_t>(1000004, n + 2);
+  NeighbourGrid grid(ctx(), n, cells, method, "t_");
+  std::vector<uint32_t> keys(n);
+  for (uint32_t i = 0; i < n; ++i) keys[i] = pairs[i].first;
+  grid.cell_key().upload(keys.data(), keys.size() * 4);
   std::vector<uint32_t> flat(2ull * grid.padded(), gpu::KEY_OUTSIDE);
   for (uint32_t i = 0; i < grid.padded(); ++i) flat[2ull * i + 1] = i;
   for (uint32_t i = 0; i < n; ++i) flat[2ull * i] = pairs[i].first;
@@ -60,7 +69,9 @@ TEST_P(Sort, BitonicMatchesStdSortAndIsAPermutation) {
     ASSERT_FALSE(seen[out[2ull * i + 1]]);
     seen[out[2ull * i + 1]] = true;
   }
-  for (uint32_t i = n; i < grid.padded(); ++i) ASSERT_EQ(out[2ull * i], gpu::KEY_OUTSIDE) << "padding sorts last";
+  if (method == GridSort::bitonic)
+    for (uint32_t i = n; i < grid.padded(); ++i) ASSERT_EQ(out[2ull * i], gpu::KEY_OUTSIDE) << "padding sorts last";
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Sizes, Sort,

@@ -378,12 +378,12 @@ Bindings& Bindings::bind(uint32_t binding, const Buffer& buffer) {
 // ---- Stream ---------------------------------------------------------------------------------
 
 Stream::Stream(Context& ctx, bool timing, uint32_t max_passes)
-    : ctx_(&ctx), timing_(timing && ctx.has_timestamps()), max_queries_(2 * max_passes) {
+    : ctx_(&ctx), has_queries_(timing && ctx.has_timestamps()), timing_(has_queries_), max_queries_(2 * max_passes) {
   vk::raii::CommandBuffers cbs(ctx.device(),
                                vk::CommandBufferAllocateInfo(*ctx.command_pool(), vk::CommandBufferLevel::ePrimary, 1));
   cmd_ = std::move(cbs[0]);
   fence_ = vk::raii::Fence(ctx.device(), vk::FenceCreateInfo());
-  if (timing_)
+  if (has_queries_)
     queries_ = vk::raii::QueryPool(ctx.device(), vk::QueryPoolCreateInfo({}, vk::QueryType::eTimestamp, max_queries_));
 }
 

@@ -200,6 +200,8 @@ class Stream {
   // GPU milliseconds per pass name accumulated over every submit since the last reset.
   const std::map<std::string, double>& pass_ms() const { return pass_ms_; }
   void reset_timing() { pass_ms_.clear(); }
+  // Timestamps cost a lot on lavapipe: callers may time only some submits (before begin()).
+  void set_timing(bool on) { timing_ = on && has_queries_; }
   uint32_t recorded_dispatches() const { return dispatches_; }
   vk::CommandBuffer cmd() { return *cmd_; }
 
@@ -208,6 +210,7 @@ class Stream {
   void label_begin(const std::string& name, uint32_t* query);
   void label_end(uint32_t query);
   Context* ctx_;
+  bool has_queries_;
   bool timing_;
   uint32_t max_queries_;
   vk::raii::CommandBuffer cmd_{nullptr};

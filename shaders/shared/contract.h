@@ -48,7 +48,7 @@ VKSPH_CONST BAD_FORCES = 2u;        // compute_forces
 VKSPH_CONST BAD_INTEGRATE = 4u;     // integrate
 
 // Descriptor bindings (one set, one pipeline layout for every pass).
-VKSPH_CONST BINDING_COUNT = 24;
+VKSPH_CONST BINDING_COUNT = 26;
 VKSPH_CONST B_PARAMS = 0;            // SimParams
 VKSPH_CONST B_POSITION = 1;          // real4, w = 1 active / 0 lost
 VKSPH_CONST B_VELOCITY = 2;          // real4
@@ -73,6 +73,8 @@ VKSPH_CONST B_DATA = 20;             // generic primitive input/output (scan, re
 VKSPH_CONST B_BLOCKS = 21;           // generic primitive per-block scratch
 VKSPH_CONST B_EXTRA0 = 22;           // solver-specific (PCISPH)
 VKSPH_CONST B_EXTRA1 = 23;
+VKSPH_CONST B_CELL_COUNT = 24;       // counting sort: particles per cell, scanned to offsets
+VKSPH_CONST B_CELL_RANK = 25;        // counting sort: slot of each particle inside its cell
 
 // Push constants, shared by every pipeline (32 bytes; Vulkan guarantees 128).
 struct Push {
