@@ -102,8 +102,23 @@ Simulation::Simulation(gpu::Context& ctx, const Model& model, bool timing, const
                {gpu::SPEC_VISCOSITY, viscosity},
                {gpu::SPEC_BOUNDARY, model_.boundary_particles ? gpu::BOUNDARY_PARTICLES : gpu::BOUNDARY_REFLECT},
                {gpu::SPEC_PERIODIC, model_.periodic_mask},
-               {gpu::SPEC_CLAMP_PRESSURE, model_.clamp_pressure ? 1u : 0u}};
+               {gpu::SPEC_CLAMP_PRESSURE, model_.clamp_pressure ? 1u : 0u},
+               {gpu::SPEC_SURFACE_TENSION, s.fluid.surface_tension > 0 ? 1u : 0u}};
 
+  if (!given) {
+    // Refuse a scene that cannot fit before building its particles on the host.
+    double estimate = 0;
+    for (const auto& b : s.fluid.boxes) {
+      double v = 1;
+      for (int a = 0; a < model_.dimension; ++a) v *= (b.max[a] - b.min[a]) / model_.spacing;
+      estimate += v;
+    }
+    for (const auto& sp : s.fluid.spheres)
+      estimate += (model_.dimension == 3 ? 4.19 : 3.15) * std::pow(sp.radius / model_.spacing, model_.dimension);
+    if (estimate > 4e9) estimate = 4e9;
+    Plan rough = make_plan(model_, static_cast<uint32_t>(estimate * 0.9), 0, ctx.workgroup_size());
+    ctx.check_memory(rough.total_bytes(), "the scene (about " + std::to_string(uint64_t(estimate)) + " fluid particles)");
+  }
   ParticleSet fluid = given ? *given : make_fluid(model_);
   ParticleSet boundary = make_boundary(model_);
   fluid_count_ = static_cast<uint32_t>(fluid.size());
@@ -210,6 +225,7 @@ void Simulation::upload_params() {
     p.restitution = s.domain.restitution;
     p.boundary_volume = model_.boundary_volume;
     p.wall_thickness = model_.wall_layers * model_.spacing;
+    p.surface_tension = s.fluid.surface_tension / (s.fluid.rest_density * std::pow(model_.smoothing_length, 3));
     p.grid_dim_x = model_.grid_dims[0];
     p.grid_dim_y = model_.grid_dims[1];
     p.grid_dim_z = model_.grid_dims[2];

@@ -3,7 +3,9 @@
 // -sum_j m (p_i/rho_i^2 + p_j/rho_j^2) grad W (Monaghan 1992), boundary particles with pressure
 // mirroring (Akinci et al. 2012, eq. 10, p_b = p_i), and the scene's viscosity:
 // laminar (Morris, Fox & Zhu 1997, eq. 8; walls no-slip), artificial (Monaghan 1992, Pi_ij),
-// or Muller et al. 2003 (viscosity-kernel Laplacian). Gather only, no atomics.
+// or Muller et al. 2003 (viscosity-kernel Laplacian); surface tension as the cohesion term of
+// Becker & Teschner 2007 (eq. 7) with kappa = sigma / (rho0 h^3): a_i -= kappa sum_j V_j (x_i - x_j) W
+// (not calibrated against the Laplace pressure). Gather only, no atomics.
 #include "shaders/glsl/common.glsl"
 #include "shaders/glsl/particles.glsl"
 
@@ -58,6 +60,7 @@ void main() {
       real rhoj = density[j];
       a_p -= P.mass * (pi_rho2 + pressure[j] / (rhoj * rhoj)) * kernel_grad(r, rlen);
       if (VISCOSITY != VISCOSITY_NONE) a_v += viscous(r, rlen, vi - velocity[j].xyz, P.mass, rhoi, rhoj);
+      if (SURFACE_TENSION == 1u) a_v -= P.surface_tension * (P.mass / rhoj) * kernel_w(rlen) * r;
     }
   NEIGHBOUR_LOOP_END
   if (BOUNDARY == BOUNDARY_PARTICLES && P.boundary_count > 0u) {

@@ -24,6 +24,7 @@ VKSPH_CONST SPEC_VISCOSITY = 4;       // VISCOSITY_*
 VKSPH_CONST SPEC_BOUNDARY = 5;        // BOUNDARY_*
 VKSPH_CONST SPEC_PERIODIC = 6;        // bit a set: axis a is periodic
 VKSPH_CONST SPEC_CLAMP_PRESSURE = 7;  // 1: p = max(p, 0) (free surfaces), 0: keep negative pressure
+VKSPH_CONST SPEC_SURFACE_TENSION = 8; // 1: cohesion term (Becker & Teschner 2007)
 
 VKSPH_CONST KERNEL_CUBIC_SPLINE = 0;
 VKSPH_CONST KERNEL_WENDLAND_C2 = 1;
@@ -139,6 +140,7 @@ struct StatsPartial {
   REAL restitution;                                                                              \
   REAL boundary_volume; /* Akinci 2012 volume of a wall particle on the fluid lattice [m^d] */   \
   REAL wall_thickness;  /* wall_layers * spacing: beyond it a particle has left the domain [m] */ \
+  REAL surface_tension; /* cohesion coefficient kappa (Becker & Teschner 2007, eq. 7) */           \
   uint grid_dim_x;                                                                               \
   uint grid_dim_y;                                                                               \
   uint grid_dim_z;                                                                               \

@@ -1,0 +1,267 @@
+// tools/vksph and engine/run: the command line end to end, exit codes, nothing written on bad
+// input, the default run, a kill -9 mid-run, resume bitwise equal, guard, reproducibility.
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "engine/run.h"
+#include "io/atomic_file.h"
+#include "io/pvd.h"
+#include "io/run_dir.h"
+#include "io/scene.h"
+#include "io/vtu.h"
+#include "tests/support/gpu_test.h"
+
+using namespace vksph;
+using vksph::test::run_cli;
+using vksph::test::source_path;
+using vksph::test::temp_dir;
+namespace fs = std::filesystem;
+
+namespace {
+
+const io::PointArray& arr(const io::Frame& f, const std::string& n) {
+  for (const auto& a : f.arrays)
+    if (a.name == n) return a;
+  throw std::runtime_error("no array " + n);
+}
+
+// Every frame the PVD lists opens, with the contract arrays and a constant point count.
+size_t check_series(const std::string& dir) {
+  auto entries = io::PvdSeries::read_pvd(dir + "/particles.pvd");
+  size_t count = SIZE_MAX;
+  double last_t = -1;
+  for (const auto& e : entries) {
+    io::Frame f = io::read_vtu(dir + "/" + e.file);
+    if (count == SIZE_MAX) count = f.count();
+    EXPECT_EQ(f.count(), count) << e.file;
+    EXPECT_GT(e.time, last_t) << "times increase";
+    last_t = e.time;
+    for (const char* name : {"id", "velocity", "density", "pressure"}) EXPECT_NO_THROW(arr(f, name)) << name;
+    for (double x : f.points) EXPECT_TRUE(std::isfinite(x));
+  }
+  return entries.size();
+}
+
+const std::string kTiny2d = "tests/scenes/tiny_2d.toml";
+
+}  // namespace
+
+TEST(Cli, DevicesListsTheVulkanDevices) {
+  auto r = run_cli("devices");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("float64"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(vksph::test::gpu_context().info().name), std::string::npos) << r.output;
+}
+
+TEST(Cli, HelpForEverySubcommand) {
+  for (const char* sub : {"run", "check", "devices"}) {
+    auto r = run_cli(std::string(sub) + " --help");
+    EXPECT_EQ(r.status, 0) << sub << ": " << r.output;
+    EXPECT_NE(r.output.find("Usage"), std::string::npos) << r.output;
+  }
+}
+
+TEST(Cli, DefaultRunWithoutAScene) {
+  std::string cwd = temp_dir("cli_default");
+  auto r = run_cli("run --set simulation.end_time=0.04", cwd);
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::string dir = cwd + "/vksph-out";
+  EXPECT_EQ(check_series(dir), 3u) << "frames at 0, 0.02, 0.04";
+  auto info = io::read_run_json(dir);
+  EXPECT_EQ(info["status"], "completed");
+  for (const char* k : {"scene", "scene_hash", "version", "device", "driver", "precision", "wall_s", "steps", "pass_ms"})
+    EXPECT_TRUE(info.contains(k)) << k;
+  EXPECT_GT(info["pass_ms"]["compute_forces"].get<double>(), 0.0);
+  std::ifstream log(dir + "/log.csv");
+  std::string header;
+  std::getline(log, header);
+  EXPECT_EQ(header,
+            "t,dt,dt_limit,steps,max_speed,density_error_max,density_error_mean,iterations,kinetic_energy,"
+            "potential_energy,lost_particles,wall_s");
+  EXPECT_NE(r.output.find("particles.pvd"), std::string::npos) << "says where the series is: " << r.output;
+  EXPECT_TRUE(fs::exists(dir + "/checkpoint"));
+}
+
+TEST(Cli, EveryExampleSceneChecks) {
+  for (const auto& e : fs::directory_iterator(source_path("scenes"))) {
+    if (e.path().extension() != ".toml") continue;
+    auto r = run_cli("check " + e.path().string());
+    EXPECT_EQ(r.status, 0) << e.path() << ": " << r.output;
+    EXPECT_NE(r.output.find("step passes"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("B per fluid particle"), std::string::npos) << r.output;
+  }
+}
+
+TEST(Cli, PlanHasOnlyThePassesTheSceneNeeds) {
+  auto r = run_cli("check " + source_path(kTiny2d) + " --set fluid.viscosity=0 --set fluid.artificial_alpha=0");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("none (no viscosity pass)"), std::string::npos) << r.output;
+  r = run_cli("check " + source_path(kTiny2d) + " --set 'domain.boundary=\"reflect\"'");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(r.output.find("boundary hash_particles"), std::string::npos) << "no boundary passes in reflect mode";
+  EXPECT_NE(r.output.find("0 boundary"), std::string::npos) << r.output;
+  r = run_cli("check " + source_path(kTiny2d) + " --set 'output.fields=[\"neighbours\"]'");
+  EXPECT_NE(r.output.find("neighbour_count"), std::string::npos) << "the neighbours field adds its buffer";
+}
+
+TEST(Cli, BadInputExitsTwoAndWritesNothing) {
+  std::string base = temp_dir("cli_bad");
+  std::string bad_scene = base + "/bad.toml";
+  io::write_file_atomic(bad_scene, "[simulation]\ndimension = 2\nend_time = 1.0\n[fluid]\nspacing = -0.01\n");
+  std::string foreign = base + "/foreign";
+  fs::create_directories(foreign);
+  io::write_file_atomic(foreign + "/notes.txt", "mine");
+  struct Case {
+    std::string args, wording;
+  } cases[] = {
+      {"run " + bad_scene + " -o " + base + "/out1", "bad.toml:5:11: error: fluid.spacing must be > 0"},
+      {"run " + source_path(kTiny2d) + " -o " + base + "/out2 --device no-such-gpu", "no-such-gpu"},
+      {"run " + source_path(kTiny2d) + " -o " + base + "/out3 --set fluid.spacng=0.1", "did you mean fluid.spacing"},
+      {"run " + source_path(kTiny2d) + " -o " + foreign, "not a vksph run"},
+      {"run --no-such-flag -o " + base + "/out4", "no-such-flag"},
+      {"run " + base + "/missing.toml -o " + base + "/out5", "missing.toml"},
+      {"check " + bad_scene, "fluid.spacing must be > 0"},
+      {"run " + source_path(kTiny2d) + " -o " + base + "/out6 --set fluid.spacing=1e-5",
+       "particles would fit"},
+  };
+  for (const auto& c : cases) {
+    auto r = run_cli(c.args);
+    EXPECT_EQ(r.status, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.wording), std::string::npos) << c.args << "\n" << r.output;
+  }
+  for (const char* d : {"out1", "out2", "out3", "out4", "out5", "out6"}) EXPECT_FALSE(fs::exists(base + "/" + d)) << d;
+  EXPECT_EQ(std::distance(fs::directory_iterator(foreign), fs::directory_iterator{}), 1) << "foreign dir untouched";
+}
+
+TEST(Cli, EarlierRunIsReplaced) {
+  std::string dir = temp_dir("cli_replace") + "/run";
+  auto r = run_cli("run " + source_path(kTiny2d) + " -o " + dir + " --set simulation.end_time=0.04");
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = run_cli("run " + source_path(kTiny2d) + " -o " + dir + " --set simulation.end_time=0.02");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(check_series(dir), 3u) << "the second run's frames 0, 0.01, 0.02 only";
+}
+
+TEST(Cli, KilledMidRunLeavesASeriesThatOpens) {
+  std::string dir = temp_dir("cli_kill") + "/run";
+  pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    int devnull = open("/dev/null", O_WRONLY);
+    dup2(devnull, 1);
+    dup2(devnull, 2);
+    execl(VKSPH_BINARY, VKSPH_BINARY, "run", source_path("scenes/dam_break_2d.toml").c_str(), "-o", dir.c_str(),
+          "--set", "simulation.end_time=5", "--set", "output.every=0.002", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  auto start = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - start < std::chrono::seconds(120)) {
+    if (fs::exists(dir + "/particles/frame_000003.vtu")) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  kill(pid, SIGKILL);
+  int st = 0;
+  waitpid(pid, &st, 0);
+  ASSERT_TRUE(WIFSIGNALED(st));
+  EXPECT_GE(check_series(dir), 3u);
+  for (const auto& e : fs::directory_iterator(dir)) EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos);
+}
+
+TEST(Cli, InterruptedBySigintWritesAFrameAndACheckpoint) {
+  std::string dir = temp_dir("cli_sigint") + "/run";
+  pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    int devnull = open("/dev/null", O_WRONLY);
+    dup2(devnull, 1);
+    dup2(devnull, 2);
+    execl(VKSPH_BINARY, VKSPH_BINARY, "run", source_path("scenes/dam_break_2d.toml").c_str(), "-o", dir.c_str(),
+          "--set", "simulation.end_time=5", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  auto start = std::chrono::steady_clock::now();
+  while (!fs::exists(dir + "/particles/frame_000001.vtu") &&
+         std::chrono::steady_clock::now() - start < std::chrono::seconds(120))
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  kill(pid, SIGINT);
+  int st = 0;
+  waitpid(pid, &st, 0);
+  ASSERT_TRUE(WIFEXITED(st));
+  EXPECT_EQ(WEXITSTATUS(st), 130);
+  EXPECT_EQ(io::read_run_json(dir)["status"], "interrupted");
+  EXPECT_GE(check_series(dir), 3u);
+  EXPECT_FALSE(fs::is_empty(dir + "/checkpoint"));
+}
+
+TEST(Run, ResumeIsBitwiseEqualToAStraightRunAndRefusesAnotherScene) {
+  Scene scene = io::load_scene_file(source_path(kTiny2d), {"simulation.end_time=0.06", "output.checkpoint_every=0.01"});
+  std::string base = temp_dir("run_resume");
+  RunOptions straight;
+  straight.scene = scene;
+  straight.out_dir = base + "/straight";
+  RunResult a = run_simulation(straight);
+  ASSERT_EQ(a.exit_code, 0) << a.message;
+  ASSERT_GT(a.steps, 40u);
+
+  RunOptions first = straight;
+  first.out_dir = base + "/resumed";
+  first.max_steps = a.steps / 2;
+  RunResult b1 = run_simulation(first);
+  ASSERT_EQ(b1.status, "interrupted") << b1.message;
+  RunOptions second = first;
+  second.max_steps = 0;
+  second.resume = true;
+  RunResult b2 = run_simulation(second);
+  ASSERT_EQ(b2.exit_code, 0) << b2.message;
+  EXPECT_EQ(b2.steps, a.steps);
+
+  auto last_a = io::PvdSeries::read_pvd(straight.out_dir + "/particles.pvd").back();
+  auto last_b = io::PvdSeries::read_pvd(first.out_dir + "/particles.pvd").back();
+  EXPECT_EQ(last_a.time, last_b.time);
+  io::Frame fa = io::read_vtu(straight.out_dir + "/" + last_a.file), fb = io::read_vtu(first.out_dir + "/" + last_b.file);
+  ASSERT_EQ(fa.points.size(), fb.points.size());
+  EXPECT_TRUE(fa.points == fb.points) << "positions bitwise equal after resume";
+  EXPECT_TRUE(arr(fa, "velocity").real == arr(fb, "velocity").real);
+  EXPECT_TRUE(arr(fa, "pressure").real == arr(fb, "pressure").real);
+
+  auto r = run_cli("run " + source_path("scenes/hydrostatic_tank_2d.toml") + " --resume " + first.out_dir);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("differs"), std::string::npos) << r.output;
+}
+
+TEST(Run, TwoRunsAreBitwiseIdentical) {
+  Scene scene = io::load_scene_file(source_path(kTiny2d), {"simulation.end_time=0.04"});
+  std::string base = temp_dir("run_repro");
+  std::string files[2];
+  for (int k = 0; k < 2; ++k) {
+    RunOptions o;
+    o.scene = scene;
+    o.out_dir = base + "/r" + std::to_string(k);
+    ASSERT_EQ(run_simulation(o).exit_code, 0);
+    files[k] = io::read_file(o.out_dir + "/" + io::PvdSeries::read_pvd(o.out_dir + "/particles.pvd").back().file);
+  }
+  EXPECT_EQ(files[0], files[1]);
+}
+
+TEST(Run, UnstableRunStopsWithStepParticleAndPassAndKeepsItsFrames) {
+  // A fixed step far above the acoustic limit blows the run up.
+  Scene scene = io::load_scene_file(source_path(kTiny2d), {"simulation.end_time=1.0", "time_step.mode=\"fixed\"",
+                                                          "time_step.dt=0.004", "output.every=0.004"});
+  RunOptions o;
+  o.scene = scene;
+  o.out_dir = temp_dir("run_unstable") + "/run";
+  RunResult r = run_simulation(o);
+  EXPECT_EQ(r.exit_code, 1) << r.message;
+  EXPECT_NE(r.message.find("step "), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("in pass "), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("t = "), std::string::npos) << r.message;
+  EXPECT_EQ(io::read_run_json(o.out_dir)["status"].get<std::string>().rfind("failed", 0), 0u);
+  EXPECT_GE(check_series(o.out_dir), 2u);
+}
