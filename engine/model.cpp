@@ -33,6 +33,8 @@ const char* name_of(ViscosityModel v) {
 }
 
 Model make_model(const Scene& s) {
+  if (s.simulation.solver == Solver::pcisph)
+    fail(s, "simulation.solver = \"pcisph\" is not implemented in this version; use \"wcsph\"");
   Model m;
   m.scene = s;
   m.dimension = s.simulation.dimension;
