@@ -1,0 +1,89 @@
+// shaders/shared/contract.h: the C++ structs have the offsets the GLSL compiler gives the same
+// structs under std430, read back from the embedded SPIR-V (OpMemberDecorate Offset).
+#include <gtest/gtest.h>
+
+#include <cstddef>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "engine/gpu/context.h"
+
+using namespace vksph::gpu;
+
+namespace {
+
+// Member offsets (OpMemberDecorate Offset) of the struct types in a SPIR-V module that have
+// `members` members (the optimiser strips names, so structs are told apart by their size).
+std::vector<std::vector<uint32_t>> spirv_structs(std::span<const uint32_t> code, size_t members) {
+  std::map<uint32_t, std::map<uint32_t, uint32_t>> offsets;
+  for (size_t i = 5; i < code.size();) {
+    uint32_t words = code[i] >> 16, op = code[i] & 0xffff;
+    if (words == 0) break;
+    if (op == 72 && code[i + 3] == 35) offsets[code[i + 1]][code[i + 2]] = code[i + 4];
+    i += words;
+  }
+  std::vector<std::vector<uint32_t>> out;
+  for (const auto& [id, m] : offsets)
+    if (m.size() == members) {
+      std::vector<uint32_t> v;
+      for (const auto& [k, off] : m) v.push_back(off);
+      out.push_back(v);
+    }
+  return out;
+}
+
+std::vector<uint32_t> spirv_member_offsets(std::span<const uint32_t> code, size_t members) {
+  auto all = spirv_structs(code, members);
+  EXPECT_EQ(all.size(), 1u) << "one struct with " << members << " members";
+  return all.empty() ? std::vector<uint32_t>{} : all[0];
+}
+
+template <class P>
+std::vector<uint32_t> params_offsets() {
+  return {offsetof(P, domain_min), offsetof(P, domain_max), offsetof(P, grid_min), offsetof(P, cell_size),
+          offsetof(P, gravity), offsetof(P, support), offsetof(P, kernel_norm), offsetof(P, kernel_grad_norm),
+          offsetof(P, kernel_lap_norm), offsetof(P, mass), offsetof(P, rest_density), offsetof(P, eos_stiffness),
+          offsetof(P, speed_of_sound), offsetof(P, viscosity), offsetof(P, artificial_alpha),
+          offsetof(P, restitution), offsetof(P, boundary_volume), offsetof(P, wall_thickness),
+          offsetof(P, surface_tension), offsetof(P, grid_dim_x), offsetof(P, grid_dim_y), offsetof(P, grid_dim_z),
+          offsetof(P, cell_count), offsetof(P, fluid_count), offsetof(P, boundary_count), offsetof(P, pad0),
+          offsetof(P, pad1)};
+}
+
+}  // namespace
+
+TEST(Contract, SimParamsMatchStd430InBothPrecisions) {
+  auto want32 = params_offsets<SimParamsF>(), want64 = params_offsets<SimParamsD>();
+  EXPECT_EQ(spirv_member_offsets(shader_spirv("compute_density", false), want32.size()), want32);
+  EXPECT_EQ(spirv_member_offsets(shader_spirv("compute_density", true), want64.size()), want64);
+}
+
+TEST(Contract, StatsAndPushMatchStd430) {
+  auto stats = spirv_member_offsets(shader_spirv("finish_stats", false), 14);
+  std::vector<uint32_t> want = {offsetof(Stats, max_speed2_bits), offsetof(Stats, max_accel2_bits),
+                                offsetof(Stats, max_compression_bits), offsetof(Stats, max_compression_id),
+                                offsetof(Stats, sum_compression), offsetof(Stats, kinetic_energy),
+                                offsetof(Stats, potential_energy), offsetof(Stats, active_count),
+                                offsetof(Stats, lost_count), offsetof(Stats, bad_pass), offsetof(Stats, bad_id),
+                                offsetof(Stats, outside_low), offsetof(Stats, outside_high), offsetof(Stats, pad0)};
+  EXPECT_EQ(stats, want);
+  // StatsPartial and Push both have eight 4-byte members
+  for (const auto& partial : spirv_structs(shader_spirv("finish_stats", false), 8))
+    EXPECT_EQ(partial.back(), offsetof(StatsPartial, active_count));
+  auto push = spirv_member_offsets(shader_spirv("integrate", false), 8);
+  std::vector<uint32_t> pwant = {offsetof(Push, n), offsetof(Push, a), offsetof(Push, b), offsetof(Push, c),
+                                 offsetof(Push, dt_lo), offsetof(Push, dt_hi), offsetof(Push, dt), offsetof(Push, flags)};
+  EXPECT_EQ(push, pwant);
+  EXPECT_LE(sizeof(Push), 128u) << "Vulkan guarantees 128 bytes of push constants";
+}
+
+TEST(Contract, EveryPassIsEmbeddedInBothPrecisions) {
+  auto names = shader_names();
+  EXPECT_GE(names.size(), 15u);
+  for (const auto& n : names) {
+    EXPECT_FALSE(shader_spirv(n, false).empty()) << n;
+    EXPECT_FALSE(shader_spirv(n, true).empty()) << n;
+    EXPECT_EQ(shader_spirv(n, false)[0], 0x07230203u) << n << " is SPIR-V";
+  }
+}
