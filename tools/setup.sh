@@ -53,6 +53,7 @@ case "$mode" in
   run)
     "$build/vksph" run -o "${VKSPH_OUT:-$root/vksph-out}" ;;
   test)
-    cd "$build" && ctest --output-on-failure -j 1 ${VKSPH_CTEST_ARGS:-} ;;
+    # the default suite; labelled suites run on purpose: ctest -L validation
+    cd "$build" && ctest --output-on-failure -L default ${VKSPH_CTEST_ARGS:-} ;;
   *) echo "usage: setup.sh run|test|deps" >&2; exit 2 ;;
 esac
