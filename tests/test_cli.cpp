@@ -51,6 +51,21 @@ size_t check_series(const std::string& dir) {
 
 const std::string kTiny2d = "tests/scenes/tiny_2d.toml";
 
+// Starts `vksph run` of the 2D dam break for 5 simulated seconds into dir, output quiet.
+pid_t spawn_long_run(const std::string& dir, const std::string& every) {
+  pid_t pid = fork();
+  if (pid == 0) {
+    int devnull = open("/dev/null", O_WRONLY);
+    dup2(devnull, 1);
+    dup2(devnull, 2);
+    std::string scene = source_path("scenes/dam_break_2d.toml"), out = "output.every=" + every;
+    execl(VKSPH_BINARY, VKSPH_BINARY, "run", scene.c_str(), "-o", dir.c_str(), "--set", "simulation.end_time=5",
+          "--set", out.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  return pid;
+}
+
 }  // namespace
 
 TEST(Cli, DevicesListsTheVulkanDevices) {
@@ -151,16 +166,8 @@ TEST(Cli, EarlierRunIsReplaced) {
 
 TEST(Cli, KilledMidRunLeavesASeriesThatOpens) {
   std::string dir = temp_dir("cli_kill") + "/run";
-  pid_t pid = fork();
+  pid_t pid = spawn_long_run(dir, "0.002");
   ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    int devnull = open("/dev/null", O_WRONLY);
-    dup2(devnull, 1);
-    dup2(devnull, 2);
-    execl(VKSPH_BINARY, VKSPH_BINARY, "run", source_path("scenes/dam_break_2d.toml").c_str(), "-o", dir.c_str(),
-          "--set", "simulation.end_time=5", "--set", "output.every=0.002", static_cast<char*>(nullptr));
-    _exit(127);
-  }
   auto start = std::chrono::steady_clock::now();
   while (std::chrono::steady_clock::now() - start < std::chrono::seconds(120)) {
     if (fs::exists(dir + "/particles/frame_000003.vtu")) break;
@@ -176,16 +183,8 @@ TEST(Cli, KilledMidRunLeavesASeriesThatOpens) {
 
 TEST(Cli, InterruptedBySigintWritesAFrameAndACheckpoint) {
   std::string dir = temp_dir("cli_sigint") + "/run";
-  pid_t pid = fork();
+  pid_t pid = spawn_long_run(dir, "0.01");
   ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    int devnull = open("/dev/null", O_WRONLY);
-    dup2(devnull, 1);
-    dup2(devnull, 2);
-    execl(VKSPH_BINARY, VKSPH_BINARY, "run", source_path("scenes/dam_break_2d.toml").c_str(), "-o", dir.c_str(),
-          "--set", "simulation.end_time=5", static_cast<char*>(nullptr));
-    _exit(127);
-  }
   auto start = std::chrono::steady_clock::now();
   while (!fs::exists(dir + "/particles/frame_000001.vtu") &&
          std::chrono::steady_clock::now() - start < std::chrono::seconds(120))
