@@ -6,8 +6,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <mutex>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -26,33 +26,9 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-const char* kLogColumns =
-    "t,dt,dt_limit,steps,max_speed,density_error_max,density_error_mean,iterations,kinetic_energy,"
-    "potential_energy,lost_particles,wall_s";
-
-// A CSV file of text rows (log.csv has the dt_limit word), rewritten atomically on each row.
-class TextCsv {
- public:
-  TextCsv(std::string path, std::string header) : path_(std::move(path)), header_(std::move(header)) {}
-  void append(const std::string& row) {
-    rows_.push_back(row);
-    std::string text = header_ + "\n";
-    for (const auto& r : rows_) text += r + "\n";
-    io::write_file_atomic(path_, text);
-  }
-  // Resume: keep the rows whose first column t <= keep.
-  void load_until(double keep) {
-    std::ifstream in(path_);
-    std::string line;
-    std::getline(in, line);
-    while (std::getline(in, line))
-      if (!line.empty() && std::strtod(line.c_str(), nullptr) <= keep * (1 + 1e-12) + 1e-300) rows_.push_back(line);
-  }
-
- private:
-  std::string path_, header_;
-  std::vector<std::string> rows_;
-};
+const std::vector<std::string> kLogColumns = {
+    "t", "dt", "dt_limit", "steps", "max_speed", "density_error_max", "density_error_mean", "iterations",
+    "kinetic_energy", "potential_energy", "lost_particles", "wall_s"};
 
 std::string fmt(double v) {
   char b[32];
@@ -155,24 +131,25 @@ RunResult run_simulation(const RunOptions& opt) {
     io::write_run_json(dir, info);
   };
 
-  TextCsv log(dir + "/log.csv", kLogColumns);
-  std::string probe_header = "t";
-  for (const auto& p : scene.probes) probe_header += "," + p.name;
-  TextCsv probes(dir + "/probes.csv", probe_header);
+  // log.csv and probes.csv: created here, or cut back to the checkpoint on resume.
+  std::optional<io::CsvLog> log, probes;
+  std::vector<std::string> probe_columns = {"t"};
+  for (const auto& p : scene.probes) probe_columns.push_back(p.name);
   std::mutex rows_mutex;
-  std::map<uint64_t, std::pair<std::string, std::string>> pending_rows;  // frame -> (log row, probe row)
+  using Row = std::vector<std::string>;
+  std::map<uint64_t, std::pair<Row, std::vector<double>>> pending_rows;  // frame -> (log row, probe row)
 
   std::unique_ptr<io::FrameWriter> writer;
   try {
     writer = std::make_unique<io::FrameWriter>(dir, scene.output.compression, 2, [&](const io::Frame& f) {
-      std::pair<std::string, std::string> rows;
+      std::pair<Row, std::vector<double>> rows;
       {
         std::lock_guard<std::mutex> lock(rows_mutex);
         rows = pending_rows[f.index];
         pending_rows.erase(f.index);
       }
-      log.append(rows.first);
-      if (!scene.probes.empty()) probes.append(rows.second);
+      log->append_cells(rows.first);
+      if (probes) probes->append(rows.second);
     });
   } catch (const std::exception& e) {
     return {1, "failed", e.what()};
@@ -190,10 +167,12 @@ RunResult run_simulation(const RunOptions& opt) {
       frame_index = ckpt->frame_index;
       last_dt = ckpt->dt;
       writer->truncate_after(ckpt->time);
-      log.load_until(ckpt->time);
-      if (!scene.probes.empty()) probes.load_until(ckpt->time);
+      log = io::CsvLog::resume(dir + "/log.csv", ckpt->time, {"dt_limit"});
+      if (!scene.probes.empty()) probes = io::CsvLog::resume(dir + "/probes.csv", ckpt->time);
       info["resumed_from_step"] = ckpt->step;
     } else {
+      log.emplace(dir + "/log.csv", kLogColumns, std::vector<std::string>{"dt_limit"});
+      if (!scene.probes.empty()) probes.emplace(dir + "/probes.csv", probe_columns);
       sim->initialize();
       if (scene.output.boundary && sim->boundary_count() > 0) writer->write_boundary(sim->boundary_frame());
     }
@@ -207,13 +186,15 @@ RunResult run_simulation(const RunOptions& opt) {
     io::Frame f = sim->frame(frame_index);
     if (sanitize_data) sanitize(f);
     const StepStats& st = sim->stats();
-    std::string row = fmt(sim->time()) + "," + fmt(last_dt) + "," + last_limit + "," + std::to_string(sim->steps()) +
-                      "," + fmt(st.max_speed) + "," + fmt(st.max_compression) + "," + fmt(st.mean_compression) + "," +
-                      std::to_string(st.iterations) + "," + fmt(st.kinetic_energy) + "," +
-                      fmt(st.potential_energy) + "," + std::to_string(st.lost) + "," + fmt(wall());
-    std::string prow = fmt(sim->time());
+    Row row = {fmt(sim->time()),         fmt(last_dt),
+               last_limit,                std::to_string(sim->steps()),
+               fmt(st.max_speed),         fmt(st.max_compression),
+               fmt(st.mean_compression),  std::to_string(st.iterations),
+               fmt(st.kinetic_energy),    fmt(st.potential_energy),
+               std::to_string(st.lost),   fmt(wall())};
+    std::vector<double> prow = {sim->time()};
     if (!scene.probes.empty())
-      for (double v : sample_probes(model, f)) prow += "," + fmt(v);
+      for (double v : sample_probes(model, f)) prow.push_back(v);
     {
       std::lock_guard<std::mutex> lock(rows_mutex);
       pending_rows[frame_index] = {row, prow};

@@ -1,5 +1,7 @@
 #include "io/run_dir.h"
 
+#include <limits>
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -95,17 +97,57 @@ nlohmann::json read_run_json(const std::string& dir) {
   }
 }
 
-CsvLog::CsvLog(std::string path, std::vector<std::string> columns)
-    : path_(std::move(path)), columns_(std::move(columns)) {
+CsvLog::CsvLog(std::string path, std::vector<std::string> columns, std::vector<std::string> text_columns)
+    : path_(std::move(path)), columns_(std::move(columns)), text_columns_(std::move(text_columns)) {
   if (columns_.empty()) throw std::invalid_argument(path_ + ": a CSV log needs at least one column");
   write();
+}
+
+bool CsvLog::is_text(size_t column) const {
+  for (const auto& t : text_columns_)
+    if (t == columns_[column]) return true;
+  return false;
+}
+
+std::string CsvLog::parse(const std::vector<std::string>& cells, std::vector<double>* values) const {
+  if (cells.size() != columns_.size())
+    return std::to_string(cells.size()) + " values for " + std::to_string(columns_.size()) + " columns";
+  values->clear();
+  for (size_t i = 0; i < cells.size(); ++i) {
+    if (is_text(i)) {
+      values->push_back(std::numeric_limits<double>::quiet_NaN());
+      continue;
+    }
+    const char* b = cells[i].c_str();
+    char* end = nullptr;
+    double v = std::strtod(b, &end);
+    if (end == b || *end != '\0') return "not a number: '" + cells[i] + "'";
+    values->push_back(v);
+  }
+  return "";
 }
 
 void CsvLog::append(std::vector<double> row) {
   if (row.size() != columns_.size())
     throw std::invalid_argument(path_ + ": row has " + std::to_string(row.size()) + " values for " +
                                 std::to_string(columns_.size()) + " columns");
+  std::vector<std::string> cells;
+  char buf[40];
+  for (double v : row) {
+    std::snprintf(buf, sizeof buf, "%.9g", v);
+    cells.emplace_back(buf);
+  }
+  cells_.push_back(std::move(cells));
   rows_.push_back(std::move(row));
+  write();
+}
+
+void CsvLog::append_cells(std::vector<std::string> cells) {
+  std::vector<double> values;
+  std::string err = parse(cells, &values);
+  if (!err.empty()) throw std::invalid_argument(path_ + ": " + err);
+  cells_.push_back(std::move(cells));
+  rows_.push_back(std::move(values));
   write();
 }
 
@@ -113,22 +155,18 @@ void CsvLog::write() const {
   std::string s;
   for (size_t i = 0; i < columns_.size(); ++i) s += (i ? "," : "") + columns_[i];
   s += '\n';
-  char buf[40];
-  for (const auto& r : rows_) {
-    for (size_t i = 0; i < r.size(); ++i) {
-      std::snprintf(buf, sizeof buf, "%.9g", r[i]);
-      if (i) s += ',';
-      s += buf;
-    }
+  for (const auto& r : cells_) {
+    for (size_t i = 0; i < r.size(); ++i) s += (i ? "," : "") + r[i];
     s += '\n';
   }
   write_file_atomic(path_, s);
 }
 
-CsvLog CsvLog::resume(const std::string& path, double keep_rows_with_t_le) {
+CsvLog CsvLog::resume(const std::string& path, double keep_rows_with_t_le, std::vector<std::string> text_columns) {
   std::istringstream in(read_file(path));
   CsvLog log;
   log.path_ = path;
+  log.text_columns_ = std::move(text_columns);
   std::string line;
   if (!std::getline(in, line) || line.empty()) throw std::runtime_error(path + ": no header row");
   if (line.back() == '\r') line.pop_back();
@@ -142,22 +180,18 @@ CsvLog CsvLog::resume(const std::string& path, double keep_rows_with_t_le) {
     ++lineno;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty()) continue;
-    std::vector<double> row;
+    std::vector<std::string> cells;
     std::istringstream l(line);
     std::string cell;
-    while (std::getline(l, cell, ',')) {
-      const char* b = cell.c_str();
-      char* end = nullptr;
-      double v = std::strtod(b, &end);
-      if (end == b || *end != '\0')
-        throw std::runtime_error(path + ":" + std::to_string(lineno) + ": not a number: '" + cell + "'");
-      row.push_back(v);
-    }
-    if (row.size() != log.columns_.size())
-      throw std::runtime_error(path + ":" + std::to_string(lineno) + ": " + std::to_string(row.size()) +
-                               " values for " + std::to_string(log.columns_.size()) + " columns");
+    while (std::getline(l, cell, ',')) cells.push_back(cell);
+    std::vector<double> row;
+    std::string err = log.parse(cells, &row);
+    if (!err.empty()) throw std::runtime_error(path + ":" + std::to_string(lineno) + ": " + err);
     // Rows are in time order; a row cut off by a crash was never written (atomic rewrite).
-    if (row[0] <= keep_rows_with_t_le) log.rows_.push_back(std::move(row));
+    if (row[0] <= keep_rows_with_t_le) {
+      log.cells_.push_back(std::move(cells));
+      log.rows_.push_back(std::move(row));
+    }
   }
   log.write();
   return log;

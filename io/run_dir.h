@@ -30,29 +30,38 @@ void write_run_json(const std::string& dir, const nlohmann::json& j);
 nlohmann::json read_run_json(const std::string& dir);
 
 // A CSV table kept in memory and rewritten atomically, whole, on every append (log.csv,
-// probes.csv). Numbers are printed with %.9g; the first column is the simulated time t.
+// probes.csv). Numbers are printed with %.9g; the first column is the simulated time t. Columns
+// named in text_columns hold words (log.csv's dt_limit); every other cell is a number.
 class CsvLog {
  public:
   // Writes the header row at once.
-  CsvLog(std::string path, std::vector<std::string> columns);
+  CsvLog(std::string path, std::vector<std::string> columns, std::vector<std::string> text_columns = {});
 
   // Appends one row (as many values as columns; std::invalid_argument otherwise) and rewrites.
   void append(std::vector<double> row);
+  // Appends a row of cells as written; numeric columns must hold numbers (std::invalid_argument).
+  void append_cells(std::vector<std::string> cells);
 
   const std::string& path() const { return path_; }
   const std::vector<std::string>& columns() const { return columns_; }
+  // Numeric values of every row (NaN in text columns).
   const std::vector<std::vector<double>>& rows() const { return rows_; }
 
   // Resume: reads an existing file, keeps the rows with t <= keep_rows_with_t_le, rewrites it.
   // Throws std::runtime_error naming path when the file is missing or malformed.
-  static CsvLog resume(const std::string& path, double keep_rows_with_t_le);
+  static CsvLog resume(const std::string& path, double keep_rows_with_t_le,
+                       std::vector<std::string> text_columns = {});
 
  private:
   CsvLog() = default;
+  bool is_text(size_t column) const;
+  // Parses a row's cells; returns an error text, or "" when the row is valid.
+  std::string parse(const std::vector<std::string>& cells, std::vector<double>* values) const;
   void write() const;
 
   std::string path_;
-  std::vector<std::string> columns_;
+  std::vector<std::string> columns_, text_columns_;
+  std::vector<std::vector<std::string>> cells_;
   std::vector<std::vector<double>> rows_;
 };
 
