@@ -32,12 +32,17 @@ namespace {
 
 uint32_t real_bytes_of(const Model& m) { return m.scene.simulation.precision == Precision::float64 ? 8 : 4; }
 
-std::vector<std::string> grid_passes(uint32_t n) {
+std::vector<std::string> grid_passes(uint32_t n, GridSort sort) {
   std::vector<std::string> v{"hash_particles"};
-  uint32_t p = next_pow2(std::max<uint32_t>(n, 1)), stages = 0;
-  for (uint32_t k = 2; k <= p; k <<= 1)
-    for (uint32_t j = k >> 1; j > 0; j >>= 1) ++stages;
-  v.push_back("bitonic_sort x" + std::to_string(stages));
+  if (sort == GridSort::counting) {
+    v.insert(v.end(), {"count_cells", "scan_blocks", "scan_block_sums", "add_block_offsets", "scatter_cells",
+                       "sort_cells"});
+  } else {
+    uint32_t p = next_pow2(std::max<uint32_t>(n, 1)), stages = 0;
+    for (uint32_t k = 2; k <= p; k <<= 1)
+      for (uint32_t j = k >> 1; j > 0; j >>= 1) ++stages;
+    v.push_back("bitonic_sort x" + std::to_string(stages));
+  }
   v.push_back("find_cell_ranges");
   v.push_back("reorder_particles");
   return v;
@@ -50,6 +55,7 @@ Plan make_plan(const Model& m, uint32_t nf, uint32_t nb, uint32_t wg) {
   p.fluid = nf;
   p.boundary = nb;
   const uint64_t r = real_bytes_of(m);
+  const GridSort sort = m.scene.simulation.grid_sort;
   auto per = [&](const std::string& name, uint64_t bytes_each) { p.buffers.push_back({name, bytes_each * nf, true}); };
   auto fixed = [&](const std::string& name, uint64_t bytes) { p.buffers.push_back({name, bytes, false}); };
   fixed("params", sizeof(gpu::SimParamsD));
@@ -64,19 +70,24 @@ Plan make_plan(const Model& m, uint32_t nf, uint32_t nb, uint32_t wg) {
   p.buffers.push_back({"stats_partials", sizeof(gpu::StatsPartial) * ((nf + wg - 1) / wg + 1), true});
   fixed("cell_start", 4ull * m.cell_count);
   fixed("cell_end", 4ull * m.cell_count);
+  if (sort == GridSort::counting) {
+    per("cell_rank", 4);
+    fixed("cell_count", 4ull * (m.cell_count + 1) * (nb > 0 ? 2 : 1));
+    if (nb > 0) fixed("boundary_cell_rank", 4ull * nb);
+  }
   if (m.scene.wants_field("neighbours")) per("neighbour_count", 4);
   if (nb > 0) {
     fixed("boundary_position", 2 * 4 * r * nb);  // + sorted copy
     fixed("boundary_velocity", 2 * 4 * r * nb);
     fixed("boundary_id", 2 * 4ull * nb);
     fixed("boundary_grid", 4ull * nb + 8ull * next_pow2(nb) + 8ull * m.cell_count);
-    p.setup_passes = grid_passes(nb);
+    p.setup_passes = grid_passes(nb, sort);
     for (auto& s : p.setup_passes) s = "boundary " + s;
   }
-  for (const auto& s : grid_passes(nf)) p.setup_passes.push_back(s);
+  for (const auto& s : grid_passes(nf, sort)) p.setup_passes.push_back(s);
   p.setup_passes.insert(p.setup_passes.end(), {"compute_density", "compute_forces", "reduce_stats", "finish_stats"});
   p.step_passes.push_back("integrate");
-  for (const auto& s : grid_passes(nf)) p.step_passes.push_back(s);
+  for (const auto& s : grid_passes(nf, sort)) p.step_passes.push_back(s);
   p.step_passes.insert(p.step_passes.end(), {"compute_density", "compute_forces", "reduce_stats", "finish_stats"});
   return p;
 }
@@ -289,8 +300,7 @@ void Simulation::set_state(const std::vector<Vec3>& position, const std::vector<
   } else {
     stream_->fill(boundary_grid_->cell_start(), gpu::CELL_EMPTY);
   }
-  stream_->fill(*stats_buf_, 0);
-  stream_->fill(*stats_buf_, gpu::NO_PARTICLE, offsetof(gpu::Stats, bad_id), 4);
+  record_clear_stats(*stream_);
   record_dynamics(*stream_);
   stream_->submit_and_wait();
   read_stats();
@@ -301,6 +311,11 @@ void Simulation::initialize() {
   for (uint32_t i = 0; i < fluid_count_; ++i) ids[i] = i;
   set_state(initial_fluid_.position, initial_fluid_.velocity, ids, {});
   set_clock(0, 0);
+}
+
+void Simulation::record_clear_stats(gpu::Stream& s) {
+  s.fill(*stats_buf_, 0);
+  s.fill(*stats_buf_, gpu::NO_PARTICLE, offsetof(gpu::Stats, bad_id), 4);
 }
 
 void Simulation::record_dynamics(gpu::Stream& s) {
@@ -327,8 +342,7 @@ void Simulation::step(double dt) {
   stream_->set_timing(timed);
   timed_steps_ += timed;
   stream_->begin();
-  stream_->fill(*stats_buf_, 0);
-  stream_->fill(*stats_buf_, gpu::NO_PARTICLE, offsetof(gpu::Stats, bad_id), 4);
+  record_clear_stats(*stream_);
   stream_->dispatch(ctx_->pipeline("integrate", cfg_.fp64, cfg_.spec), *fluid_set_, p, fluid_count_);
   record_dynamics(*stream_);
   stream_->submit_and_wait();

@@ -103,6 +103,7 @@ class Simulation {
  private:
   void upload_params();
   void bind_fluid(gpu::Bindings& set) const;
+  void record_clear_stats(gpu::Stream& s);
   void record_dynamics(gpu::Stream& s);  // grid build, density, forces, stats
   void read_stats();
   template <class R> std::vector<R> read_reals(const gpu::Buffer& b, uint32_t comps) const;
