@@ -78,14 +78,7 @@ RunResult run_simulation(const RunOptions& opt) {
     ctx = std::make_unique<gpu::Context>(co);
     sim = std::make_unique<Simulation>(*ctx, model, true);
   } catch (const gpu::OutOfDeviceMemory& e) {
-    std::string msg = e.what();
-    if (ctx) {
-      Plan p = make_plan(model, 1000, 0, ctx->workgroup_size());
-      double per = p.fluid_bytes_per_particle();
-      uint64_t avail = ctx->memory_available();
-      if (per > 0) msg += "; at most about " + std::to_string(uint64_t(0.9 * avail / per)) + " particles would fit";
-    }
-    return {2, "refused", scene.source + ": error: " + msg};
+    return {2, "refused", scene.source + ": error: " + e.what()};
   } catch (const std::exception& e) {
     return {2, "refused", e.what()};
   }

@@ -92,6 +92,21 @@ Plan make_plan(const Model& m, uint32_t nf, uint32_t nb, uint32_t wg) {
   return p;
 }
 
+namespace {
+
+// Refuses a plan the device cannot hold, saying how many fluid particles would fit.
+void check_fits(gpu::Context& ctx, const Model& m, const Plan& plan, const std::string& what) {
+  try {
+    ctx.check_memory(plan.total_bytes(), what);
+  } catch (const gpu::OutOfDeviceMemory& e) {
+    double per = make_plan(m, 1000, 0, ctx.workgroup_size()).fluid_bytes_per_particle();
+    throw gpu::OutOfDeviceMemory(std::string(e.what()) + "; at most about " +
+                                 std::to_string(uint64_t(0.9 * ctx.memory_available() / per)) + " particles would fit");
+  }
+}
+
+}  // namespace
+
 Simulation::Simulation(gpu::Context& ctx, const Model& model, bool timing, const ParticleSet* given)
     : ctx_(&ctx), model_(model), real_bytes_(real_bytes_of(model)) {
   const Scene& s = model_.scene;
@@ -128,7 +143,7 @@ Simulation::Simulation(gpu::Context& ctx, const Model& model, bool timing, const
       estimate += (model_.dimension == 3 ? 4.19 : 3.15) * std::pow(sp.radius / model_.spacing, model_.dimension);
     if (estimate > 4e9) estimate = 4e9;
     Plan rough = make_plan(model_, static_cast<uint32_t>(estimate * 0.9), 0, ctx.workgroup_size());
-    ctx.check_memory(rough.total_bytes(), "the scene (about " + std::to_string(uint64_t(estimate)) + " fluid particles)");
+    check_fits(ctx, model_, rough, "the scene (about " + std::to_string(uint64_t(estimate)) + " fluid particles)");
   }
   ParticleSet fluid = given ? *given : make_fluid(model_);
   ParticleSet boundary = make_boundary(model_);
@@ -136,7 +151,7 @@ Simulation::Simulation(gpu::Context& ctx, const Model& model, bool timing, const
   boundary_count_ = static_cast<uint32_t>(boundary.size());
   boundary_positions_ = boundary.position;
   plan_ = make_plan(model_, fluid_count_, boundary_count_, ctx.workgroup_size());
-  ctx.check_memory(plan_.total_bytes(), "the scene (" + std::to_string(fluid_count_) + " fluid + " +
+  check_fits(ctx, model_, plan_, "the scene (" + std::to_string(fluid_count_) + " fluid + " +
                                             std::to_string(boundary_count_) + " boundary particles)");
 
   const uint32_t nf = fluid_count_, r4 = 4 * real_bytes_;

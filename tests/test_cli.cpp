@@ -143,6 +143,7 @@ TEST(Cli, BadInputExitsTwoAndWritesNothing) {
       {"run --no-such-flag -o " + base + "/out4", "no-such-flag"},
       {"run " + base + "/missing.toml -o " + base + "/out5", "missing.toml"},
       {"check " + bad_scene, "fluid.spacing must be > 0"},
+      {"check " + source_path(kTiny2d) + " --set fluid.spacing=1e-5", "particles would fit"},
       {"run " + source_path(kTiny2d) + " -o " + base + "/out6 --set fluid.spacing=1e-5",
        "particles would fit"},
   };

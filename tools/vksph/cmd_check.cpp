@@ -79,6 +79,9 @@ Command check_command() {
       for (const auto& f : sc.output.fields) std::printf(" %s", f.c_str());
       std::printf("\nok\n");
       return 0;
+    } catch (const gpu::OutOfDeviceMemory& e) {
+      std::fprintf(stderr, "%s: error: %s\n", a->scene.c_str(), e.what());
+      return 2;
     } catch (const std::exception& e) {
       std::fprintf(stderr, "%s\n", e.what());
       return 2;
