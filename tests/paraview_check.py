@@ -5,14 +5,18 @@ Prints one JSON line: {"times": [...], "frames": N, "first_points": N, "last_poi
 "arrays": [point array names], "last_time": T}; exits nonzero when the file cannot be read.
 """
 import json
+import os
 import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools", "paraview"))
+
+import vksph_pv  # noqa: E402
 
 
 def main(argv):
     if len(argv) != 1:
         sys.stderr.write("usage: pvbatch paraview_check.py FILE.pvd\n")
         return 2
-    import os
     if not os.path.isfile(argv[0]):
         sys.stderr.write("paraview_check: %s: no such file\n" % argv[0])
         return 1
@@ -37,19 +41,4 @@ def main(argv):
     return 0
 
 
-def finish(rc):
-    # pvbatch can crash in its own teardown after sys.exit(): fall off the end on success, leave
-    # with os._exit() on failure.
-    if rc:
-        import os
-        sys.stdout.flush()
-        sys.stderr.flush()
-        os._exit(rc)
-
-
-try:
-    code = main(sys.argv[1:])
-except Exception as e:  # noqa: BLE001 - any failure is a failed check
-    sys.stderr.write("paraview_check: %s\n" % e)
-    code = 1
-finish(code)
+vksph_pv.run_script(main, "paraview_check")

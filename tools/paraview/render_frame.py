@@ -63,18 +63,4 @@ def main(argv):
     return 0
 
 
-def finish(rc):
-    # pvbatch crashes in its own teardown after sys.exit() once a view has rendered: fall off the
-    # end on success, leave with os._exit() on failure.
-    if rc:
-        sys.stdout.flush()
-        sys.stderr.flush()
-        os._exit(rc)
-
-
-try:
-    code = main(sys.argv[1:])
-except Exception as e:  # noqa: BLE001 - reported, then a nonzero exit
-    sys.stderr.write("render_frame: %s\n" % e)
-    code = 1
-finish(code)
+vksph_pv.run_script(main, "render_frame")

@@ -5,8 +5,23 @@ conflicts with python3-vtk9, so tools/setup.sh unpacks it into $BUILD/python3-pa
     PYTHONPATH=$BUILD/python3-paraview/usr/lib/python3/dist-packages
 """
 import os
+import sys
 
 from paraview import simple
+
+
+def run_script(main, name):
+    """Runs main(argv) as a pvbatch script. pvbatch crashes in its own teardown after sys.exit()
+    once a view has rendered: fall off the end on success, leave with os._exit() on failure."""
+    try:
+        rc = main(sys.argv[1:])
+    except Exception as e:  # noqa: BLE001 - reported, then a nonzero exit
+        sys.stderr.write("%s: %s\n" % (name, e))
+        rc = 1
+    if rc:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(rc)
 
 
 def run_paths(run):
