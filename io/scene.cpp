@@ -174,7 +174,8 @@ std::vector<Key> build_keys() {
   k.push_back(key("simulation", "solver", AT(s.simulation.solver),
                   {.allowed = {"wcsph", "pcisph"},
                    .description = "weakly compressible SPH (Becker & Teschner 2007) or predictive-corrective "
-                                  "incompressible SPH (Solenthaler & Pajarola 2009, settings in [pcisph])"}));
+                                  "incompressible SPH (Solenthaler & Pajarola 2009, settings in [pcisph]); "
+                                  "pcisph is not implemented yet and is refused by check and run"}));
   k.push_back(key("simulation", "kernel", AT(s.simulation.kernel),
                   {.allowed = {"cubic_spline", "wendland_c2", "muller2003"},
                    .description = "smoothing kernel: cubic spline (Monaghan 1992), Wendland C2 (Dehnen & Aly "
@@ -207,7 +208,8 @@ std::vector<Key> build_keys() {
                    .description = "the fixed step; in adaptive mode the largest step allowed"}));
   k.push_back(key("time_step", "cfl", AT(s.time_step.cfl),
                   {.range = {0.0, 1.0, true, false},
-                   .description = "Courant number of the adaptive step (sound speed plus fastest particle)"}));
+                   .description = "Courant number of the adaptive step: dt <= cfl h / max|v| and (WCSPH) "
+                                  "dt <= cfl h / c, h = half the support radius"}));
   // [fluid]
   k.push_back(key("fluid", "spacing", AT(s.fluid.spacing),
                   {.unit = "m", .range = kPositive, .required = true,
@@ -234,7 +236,9 @@ std::vector<Key> build_keys() {
                                   "typical 0.01 to 0.1"}));
   k.push_back(key("fluid", "surface_tension", AT(s.fluid.surface_tension),
                   {.unit = "N/m", .range = kNonNegative,
-                   .description = "surface tension coefficient (water: 0.0728); 0 = no surface-tension pass"}));
+                   .description = "surface tension coefficient σ (water: 0.0728), applied as the cohesion term "
+                                  "of Becker & Teschner 2007 with κ = σ / (ρ0 h³), not calibrated against the "
+                                  "Laplace pressure; 0 = no surface-tension term"}));
   k.push_back(key("fluid", "eos", AT(s.fluid.eos),
                   {.allowed = {"tait", "linear"},
                    .description = "equation of state: tait, p = ρ0 c² / 7 ((ρ/ρ0)^7 − 1) (Becker & Teschner "
