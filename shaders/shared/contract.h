@@ -156,4 +156,50 @@ struct SimParamsD { VKSPH_SIM_PARAMS_FIELDS(double, Double4) };
 }  // namespace vksph::gpu
 #endif
 
+// ---- Surfaces (vksph surface: engine/surface, shaders/surface_*.comp) ----------------------
+#ifdef __cplusplus
+namespace vksph::gpu {
+#endif
+// The marching-cubes grid is sparse: bricks of SURFACE_BRICK^3 points; a brick's point (x, y, z)
+// is point x + 8 (y + 8 z) of its 512. Surface passes reuse binding slots under these names.
+VKSPH_CONST SURFACE_BRICK = 8;
+VKSPH_CONST SURFACE_BRICK_POINTS = 512;
+VKSPH_CONST SURFACE_NO_BRICK = 0xFFFFFFFFu;   // brick_neighbours: that brick is not in the band
+VKSPH_CONST SURFACE_TABLE_STRIDE = 16;        // uints per case: 15 packed triangles, then the count
+VKSPH_CONST SURFACE_VELOCITY = 1u;            // SurfaceParams.flags: interpolate velocity at vertices
+VKSPH_CONST SURFACE_ANISOTROPIC = 2u;         // SurfaceParams.flags: Yu & Turk 2013 kernels
+VKSPH_CONST B_SURFACE_FIELD = 4;              // float per grid point (normalised density)
+VKSPH_CONST B_SURFACE_CELL_INFO = 5;          // uint per point: bits 0-2 crossed +x/+y/+z edges, 8-15 cube case
+VKSPH_CONST B_SURFACE_VERT_OFFSET = 3;        // uint per point: vertex count, scanned to offsets
+VKSPH_CONST B_SURFACE_TRI_OFFSET = 6;         // uint per cell: triangle count, scanned to offsets
+VKSPH_CONST B_SURFACE_BRICK_COORD = 14;       // ivec4 per brick: brick coordinates
+VKSPH_CONST B_SURFACE_BRICK_NEIGHBOURS = 15;  // uint[8] per brick: brick at +(i&1, i>>1&1, i>>2&1)
+VKSPH_CONST B_SURFACE_TABLE = 16;             // uint[256 * SURFACE_TABLE_STRIDE]: the case table
+VKSPH_CONST B_SURFACE_VERTICES = 17;          // vec4 per vertex
+VKSPH_CONST B_SURFACE_NORMALS = 18;           // vec4 per vertex
+VKSPH_CONST B_SURFACE_TRIANGLES = 19;         // uint[3] per triangle
+VKSPH_CONST B_SURFACE_VERTEX_VELOCITY = 22;   // vec4 per vertex
+VKSPH_CONST B_SURFACE_ANISOTROPY = 23;        // mat4 per particle (sorted): G of Yu & Turk 2013, w = det G
+
+// Constants of one surface reconstruction, std430, float32.
+#define VKSPH_SURFACE_PARAMS_FIELDS(VEC4)                                                        \
+  VEC4 origin;            /* position of grid point (0, 0, 0) [m] */                             \
+  float cell_size;        /* marching-cubes cell edge [m] */                                     \
+  float support;          /* kernel support radius r [m] = neighbour cell edge */                \
+  float iso;              /* iso value of the normalised density */                              \
+  float kernel_norm;      /* cubic spline 8 / (pi r^3) */                                        \
+  float kernel_grad_norm; /* its derivative's 48 / (pi r^4) */                                   \
+  float volume;           /* particle volume spacing^3 [m^3] */                                  \
+  uint brick_count;                                                                              \
+  uint particle_count;                                                                           \
+  uint hash_size;         /* spatial hash table size, a power of two */                          \
+  uint flags;             /* SURFACE_* bits */                                                   \
+  uint pad0;                                                                                     \
+  uint pad1;
+
+#ifdef __cplusplus
+struct SurfaceParams { VKSPH_SURFACE_PARAMS_FIELDS(Float4) };
+}  // namespace vksph::gpu
+#endif
+
 #endif

@@ -1,0 +1,303 @@
+#include "engine/surface/surface.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <unordered_map>
+
+#include "engine/grid.h"
+#include "engine/gpu/primitives.h"
+#include "engine/surface/case_table.h"
+
+namespace vksph::surface {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+constexpr int B = int(gpu::SURFACE_BRICK);
+
+// 21 bits per axis (brick coordinates are >= 0 by construction of the origin).
+uint64_t brick_key(int64_t x, int64_t y, int64_t z) { return uint64_t(x) | (uint64_t(y) << 21) | (uint64_t(z) << 42); }
+
+int64_t floor_div(int64_t a, int64_t b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
+
+void finish_band(Band& band, std::vector<uint64_t>& keys) {
+  std::sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  // (z, y, x) order = key order
+  band.bricks.resize(keys.size());
+  for (size_t i = 0; i < keys.size(); ++i) {
+    uint64_t k = keys[i];
+    band.bricks[i] = {int32_t(k & 0x1FFFFF), int32_t((k >> 21) & 0x1FFFFF), int32_t(k >> 42), 0};
+  }
+  band.neighbours.assign(keys.size() * 8, gpu::SURFACE_NO_BRICK);
+  for (size_t i = 0; i < keys.size(); ++i) {
+    auto [x, y, z, w] = band.bricks[i];
+    (void)w;
+    for (int o = 0; o < 8; ++o) {
+      uint64_t k = brick_key(x + (o & 1), y + ((o >> 1) & 1), z + ((o >> 2) & 1));
+      auto it = std::lower_bound(keys.begin(), keys.end(), k);
+      if (it != keys.end() && *it == k) band.neighbours[i * 8 + o] = uint32_t(it - keys.begin());
+    }
+  }
+}
+
+}  // namespace
+
+void validate(const Parameters& p) {
+  auto positive = [](double v, const char* what) {
+    if (!(v > 0) || !std::isfinite(v))
+      throw std::invalid_argument(std::string(what) + " must be > 0 (got " + std::to_string(v) + ")");
+  };
+  positive(p.spacing, "spacing");
+  positive(p.support, "support");
+  positive(p.cell, "cell");
+  positive(p.iso, "iso");
+}
+
+Band build_band(std::span<const double> pts, double r, double cell) {
+  Band band;
+  band.cell = cell;
+  const size_t n = pts.size() / 3;
+  if (n == 0) return band;
+  std::array<double, 3> lo{}, hi{};
+  for (int a = 0; a < 3; ++a) lo[a] = hi[a] = pts[a];
+  for (size_t i = 0; i < n; ++i)
+    for (int a = 0; a < 3; ++a) {
+      double v = pts[3 * i + a];
+      if (!std::isfinite(v)) throw std::invalid_argument("particle " + std::to_string(i) + " has a non-finite position");
+      lo[a] = std::min(lo[a], v);
+      hi[a] = std::max(hi[a], v);
+    }
+  // origin on the cell lattice, two cells below the lowest support
+  for (int a = 0; a < 3; ++a) band.origin[a] = cell * std::floor((lo[a] - r) / cell - 2.0);
+  const double brick_edge = cell * B;
+  for (int a = 0; a < 3; ++a)
+    if ((hi[a] + r - band.origin[a]) / brick_edge > double(1 << 20))
+      throw std::invalid_argument("the particles span " + std::to_string(hi[a] - lo[a]) +
+                                  " m, more than 2^23 marching-cubes cells on one axis: raise the cell size");
+  // particles' boxes per brick they lie in
+  struct Box { double lo[3], hi[3]; };
+  std::unordered_map<uint64_t, Box> occupied;
+  occupied.reserve(n / 32 + 16);
+  for (size_t i = 0; i < n; ++i) {
+    const double* x = &pts[3 * i];
+    int64_t c[3];
+    for (int a = 0; a < 3; ++a) c[a] = int64_t(std::floor((x[a] - band.origin[a]) / brick_edge));
+    auto [it, fresh] = occupied.try_emplace(brick_key(c[0], c[1], c[2]));
+    Box& b = it->second;
+    for (int a = 0; a < 3; ++a) {
+      if (fresh || x[a] < b.lo[a]) b.lo[a] = x[a];
+      if (fresh || x[a] > b.hi[a]) b.hi[a] = x[a];
+    }
+  }
+  // every brick holding a point within r of a box, or the point just below one
+  std::vector<uint64_t> keys;
+  keys.reserve(occupied.size() * 8);
+  for (const auto& [k, b] : occupied) {
+    int64_t blo[3], bhi[3];
+    for (int a = 0; a < 3; ++a) {
+      int64_t plo = int64_t(std::ceil((b.lo[a] - r - band.origin[a]) / cell)) - 1;
+      int64_t phi = int64_t(std::floor((b.hi[a] + r - band.origin[a]) / cell));
+      blo[a] = floor_div(std::max<int64_t>(plo, 0), B);
+      bhi[a] = floor_div(phi, B);
+    }
+    for (int64_t z = blo[2]; z <= bhi[2]; ++z)
+      for (int64_t y = blo[1]; y <= bhi[1]; ++y)
+        for (int64_t x = blo[0]; x <= bhi[0]; ++x) keys.push_back(brick_key(x, y, z));
+  }
+  finish_band(band, keys);
+  return band;
+}
+
+Band dense_band(std::array<uint32_t, 3> dims, std::array<double, 3> origin, double cell) {
+  Band band;
+  band.origin = origin;
+  band.cell = cell;
+  std::vector<uint64_t> keys;
+  for (uint32_t z = 0; z < (dims[2] + B - 1) / B; ++z)
+    for (uint32_t y = 0; y < (dims[1] + B - 1) / B; ++y)
+      for (uint32_t x = 0; x < (dims[0] + B - 1) / B; ++x) keys.push_back(brick_key(x, y, z));
+  finish_band(band, keys);
+  return band;
+}
+
+Reconstructor::Reconstructor(gpu::Context& ctx, Parameters p) : ctx_(&ctx), p_(p) {
+  validate(p_);
+  const auto& t = case_table();
+  table_ = std::make_unique<gpu::Buffer>(ctx, t.packed.size() * 4, "surface_case_table");
+  table_->write(std::span<const uint32_t>(t.packed));
+}
+
+Reconstructor::~Reconstructor() = default;
+
+std::vector<float> Reconstructor::last_field() const {
+  if (!field_ || band_.bricks.empty()) return {};
+  return field_->read<float>(band_.points());
+}
+
+Mesh Reconstructor::reconstruct(std::span<const double> points, std::span<const double> velocity) {
+  auto t0 = Clock::now();
+  stats_ = {};
+  band_ = build_band(points, p_.support * p_.spacing, p_.cell * p_.spacing);
+  stats_.band_ms = ms_since(t0);
+  Mesh m = run(points, p_.velocity ? velocity : std::span<const double>{}, nullptr, p_.iso);
+  stats_.total_ms = ms_since(t0);
+  return m;
+}
+
+Mesh Reconstructor::contour(std::array<uint32_t, 3> dims, std::array<double, 3> origin, double cell,
+                            std::span<const float> values, double iso) {
+  if (values.size() != size_t(dims[0]) * dims[1] * dims[2])
+    throw std::invalid_argument("contour: values do not match dims");
+  auto t0 = Clock::now();
+  stats_ = {};
+  band_ = dense_band(dims, origin, cell);
+  std::vector<float> field(band_.points(), -std::numeric_limits<float>::max());
+  for (size_t b = 0; b < band_.bricks.size(); ++b)
+    for (uint32_t l = 0; l < 512; ++l) {
+      uint32_t x = band_.bricks[b][0] * B + (l & 7), y = band_.bricks[b][1] * B + ((l >> 3) & 7),
+               z = band_.bricks[b][2] * B + (l >> 6);
+      if (x < dims[0] && y < dims[1] && z < dims[2]) field[b * 512 + l] = values[x + dims[0] * (y + size_t(dims[1]) * z)];
+    }
+  Mesh m = run({}, {}, &field, iso);
+  stats_.total_ms = ms_since(t0);
+  return m;
+}
+
+Mesh Reconstructor::run(std::span<const double> points, std::span<const double> velocity,
+                        const std::vector<float>* host_field, double iso) {
+  Mesh mesh;
+  const uint32_t n = uint32_t(points.size() / 3);
+  stats_.particles = n;
+  stats_.bricks = band_.bricks.size();
+  stats_.points = band_.points();
+  if (band_.bricks.empty()) {
+    field_.reset();
+    return mesh;
+  }
+  if (band_.points() > std::numeric_limits<uint32_t>::max() / 2)
+    throw std::runtime_error("surface: the band has " + std::to_string(band_.points()) +
+                             " grid points, more than one pass can index: raise the cell size");
+  const bool with_velocity = !velocity.empty();
+  if (with_velocity && velocity.size() != points.size())
+    throw std::invalid_argument("surface: velocity has " + std::to_string(velocity.size() / 3) + " entries for " +
+                                std::to_string(n) + " particles");
+  gpu::Context& ctx = *ctx_;
+  const uint32_t npts = uint32_t(band_.points());
+  const uint32_t hash_size = n > 0 ? next_pow2(std::max<uint32_t>(2 * n, 1024)) : 1;
+
+  // constants
+  gpu::SurfaceParams sp{};
+  sp.origin = {float(band_.origin[0]), float(band_.origin[1]), float(band_.origin[2]), 0.f};
+  const double r = p_.support * p_.spacing;
+  sp.cell_size = float(band_.cell);
+  sp.support = float(r);
+  sp.iso = float(iso);
+  sp.kernel_norm = float(8.0 / (M_PI * r * r * r));
+  sp.kernel_grad_norm = float(8.0 / (M_PI * r * r * r) * 2.0 / r);
+  sp.volume = float(p_.spacing * p_.spacing * p_.spacing);
+  sp.brick_count = uint32_t(band_.bricks.size());
+  sp.particle_count = n;
+  sp.hash_size = hash_size;
+  sp.flags = with_velocity ? gpu::SURFACE_VELOCITY : 0u;
+  gpu::Buffer params(ctx, sizeof(sp), "surface_params");
+  params.upload(&sp, sizeof(sp));
+
+  // particles (float32 on the device)
+  std::vector<float> pos4(size_t(n) * 4, 0.f), vel4(with_velocity ? size_t(n) * 4 : 4, 0.f);
+  for (uint32_t i = 0; i < n; ++i)
+    for (int a = 0; a < 3; ++a) {
+      pos4[4 * i + a] = float(points[3 * i + a]);
+      if (with_velocity) vel4[4 * i + a] = float(velocity[3 * i + a]);
+    }
+  gpu::Buffer position(ctx, pos4.size() * 4, "surface_position"), position_sorted(ctx, pos4.size() * 4, "surface_position_sorted");
+  gpu::Buffer vel(ctx, vel4.size() * 4, "surface_velocity"), vel_sorted(ctx, vel4.size() * 4, "surface_velocity_sorted");
+  position.write(std::span<const float>(pos4));
+  if (with_velocity) vel.write(std::span<const float>(vel4));
+  NeighbourGrid grid(ctx, std::max<uint32_t>(n, 1), hash_size, GridSort::counting, "surface_");
+
+  // band
+  gpu::Buffer bricks(ctx, band_.bricks.size() * 16, "surface_brick_coord");
+  bricks.upload(band_.bricks.data(), band_.bricks.size() * 16);
+  gpu::Buffer nbrs(ctx, band_.neighbours.size() * 4, "surface_brick_neighbours");
+  nbrs.write(std::span<const uint32_t>(band_.neighbours));
+  field_ = std::make_unique<gpu::Buffer>(ctx, uint64_t(npts) * 4, "surface_field");
+  gpu::Buffer info(ctx, uint64_t(npts) * 4, "surface_cell_info");
+  gpu::Buffer vert_offset(ctx, uint64_t(npts) * 4, "surface_vert_offset");
+  gpu::Buffer tri_offset(ctx, uint64_t(npts) * 4, "surface_tri_offset");
+  gpu::ExclusiveScan vert_scan(ctx, vert_offset, npts), tri_scan(ctx, tri_offset, npts);
+  if (host_field) field_->write(std::span<const float>(*host_field));
+
+  gpu::Bindings set(ctx);
+  set.bind(gpu::B_PARAMS, params).bind(gpu::B_POSITION, position).bind(gpu::B_VELOCITY, vel)
+      .bind(gpu::B_POSITION_SORTED, position_sorted).bind(gpu::B_VELOCITY_SORTED, vel_sorted)
+      .bind(gpu::B_SURFACE_BRICK_COORD, bricks).bind(gpu::B_SURFACE_BRICK_NEIGHBOURS, nbrs)
+      .bind(gpu::B_SURFACE_FIELD, *field_).bind(gpu::B_SURFACE_CELL_INFO, info)
+      .bind(gpu::B_SURFACE_VERT_OFFSET, vert_offset).bind(gpu::B_SURFACE_TRI_OFFSET, tri_offset)
+      .bind(gpu::B_SURFACE_TABLE, *table_);
+  grid.bind(set);
+
+  auto t1 = Clock::now();
+  gpu::Stream s(ctx);
+  s.begin();
+  gpu::Push pc{};
+  s.fill(grid.cell_start(), gpu::CELL_EMPTY);
+  if (n > 0) {
+    // neighbour grid over hashed cells: key -> counting sort -> ranges -> reorder
+    pc.n = n;
+    s.dispatch(ctx.pipeline("surface_hash_particles"), set, pc, n);
+    grid.record_sort(s, set);
+    s.dispatch(ctx.pipeline("find_cell_ranges"), set, pc, n);
+    s.dispatch(ctx.pipeline("surface_reorder_particles"), set, pc, n);
+  }
+  pc = {};
+  pc.n = npts;
+  if (!host_field) s.dispatch(ctx.pipeline("surface_compute_field"), set, pc, npts);
+  s.dispatch(ctx.pipeline("surface_classify_cells"), set, pc, npts);
+  vert_scan.record(s, npts);
+  tri_scan.record(s, npts);
+  s.submit_and_wait();
+  const uint32_t nv = vert_scan.blocks().read<uint32_t>(1, uint64_t(vert_scan.block_count(npts)) * 4)[0];
+  const uint32_t nt = tri_scan.blocks().read<uint32_t>(1, uint64_t(tri_scan.block_count(npts)) * 4)[0];
+  stats_.gpu_field_ms = ms_since(t1);
+  stats_.vertices = nv;
+  stats_.triangles = nt;
+  if (nt == 0 && nv == 0) return mesh;
+
+  auto t2 = Clock::now();
+  gpu::Buffer verts(ctx, uint64_t(nv) * 16, "surface_vertices"), normals(ctx, uint64_t(nv) * 16, "surface_normals");
+  gpu::Buffer vvel(ctx, with_velocity ? uint64_t(nv) * 16 : 16, "surface_vertex_velocity");
+  gpu::Buffer tris(ctx, uint64_t(nt) * 12, "surface_triangles");
+  set.bind(gpu::B_SURFACE_VERTICES, verts).bind(gpu::B_SURFACE_NORMALS, normals)
+      .bind(gpu::B_SURFACE_VERTEX_VELOCITY, vvel).bind(gpu::B_SURFACE_TRIANGLES, tris);
+  s.begin();
+  s.dispatch(ctx.pipeline("surface_emit_vertices"), set, pc, npts);
+  s.dispatch(ctx.pipeline("surface_emit_triangles"), set, pc, npts);
+  s.submit_and_wait();
+  stats_.gpu_emit_ms = ms_since(t2);
+
+  auto t3 = Clock::now();
+  auto v4 = verts.read<float>(uint64_t(nv) * 4), n4 = normals.read<float>(uint64_t(nv) * 4);
+  mesh.points.resize(size_t(nv) * 3);
+  mesh.normals.resize(size_t(nv) * 3);
+  for (uint32_t i = 0; i < nv; ++i)
+    for (int a = 0; a < 3; ++a) {
+      mesh.points[3 * i + a] = v4[4 * i + a];
+      mesh.normals[3 * i + a] = n4[4 * i + a];
+    }
+  if (with_velocity) {
+    auto w4 = vvel.read<float>(uint64_t(nv) * 4);
+    mesh.velocity.resize(size_t(nv) * 3);
+    for (uint32_t i = 0; i < nv; ++i)
+      for (int a = 0; a < 3; ++a) mesh.velocity[3 * i + a] = w4[4 * i + a];
+  }
+  mesh.triangles = tris.read<uint32_t>(uint64_t(nt) * 3);
+  stats_.download_ms = ms_since(t3);
+  return mesh;
+}
+
+}  // namespace vksph::surface

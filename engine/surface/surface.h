@@ -1,0 +1,84 @@
+// Fluid surfaces from particles on the GPU (issue #8): the SPH density on a sparse narrow band of
+// marching-cubes points next to the particles, then marching cubes (classify -> exclusive scan ->
+// emit; Lorensen & Cline 1987) with welded vertices and field-gradient normals.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "engine/gpu/context.h"
+#include "engine/surface/mesh.h"
+
+namespace vksph::surface {
+
+// Reconstruction parameters; lengths in multiples of the particle spacing.
+struct Parameters {
+  double spacing = 0.0;     // particle spacing [m] (particle volume = spacing^3)
+  double support = 2.0;     // cubic-spline support radius, x spacing
+  double cell = 0.5;        // marching-cubes cell edge, x spacing
+  double iso = 0.6;         // iso value of the normalised density (1 inside the fluid)
+  bool velocity = false;    // interpolate the particles' velocity at the vertices
+};
+
+// Throws std::invalid_argument naming the bad parameter.
+void validate(const Parameters& p);
+
+// The sparse grid: bricks of 8^3 points (point (i, j, k) of the whole grid is at origin + cell (i, j, k)),
+// sorted by (z, y, x); every point within the support of a particle, and the point below it on each
+// axis, lies in a brick. Points outside every brick have f = 0.
+struct Band {
+  std::array<double, 3> origin{};
+  double cell = 0.0;
+  std::vector<std::array<int32_t, 4>> bricks;  // brick coordinates (x, y, z, 0)
+  std::vector<uint32_t> neighbours;            // 8 per brick: the brick at +(i & 1, i >> 1 & 1, i >> 2 & 1)
+  uint64_t points() const { return uint64_t(bricks.size()) * 512; }
+};
+// Band of the particles (3 doubles each) for support radius r and cell size [m].
+Band build_band(std::span<const double> points, double support, double cell);
+// Band covering a dense grid of dims points from origin.
+Band dense_band(std::array<uint32_t, 3> dims, std::array<double, 3> origin, double cell);
+
+// What the last reconstruction did and how long it took (wall-clock milliseconds).
+struct Stats {
+  uint64_t particles = 0, bricks = 0, points = 0, vertices = 0, triangles = 0;
+  double band_ms = 0, gpu_field_ms = 0, gpu_emit_ms = 0, download_ms = 0, total_ms = 0;
+};
+
+class Reconstructor {
+ public:
+  Reconstructor(gpu::Context& ctx, Parameters p);
+  ~Reconstructor();
+
+  // The surface of the particles (3 doubles each; velocity 3 doubles each when p.velocity).
+  // No particles give an empty mesh.
+  Mesh reconstruct(std::span<const double> points, std::span<const double> velocity = {});
+
+  // Marching cubes alone on a dense scalar field (dims points, x fastest) at iso; points beyond
+  // the grid count as -infinity. Normals point down the field's edge differences. For tests.
+  Mesh contour(std::array<uint32_t, 3> dims, std::array<double, 3> origin, double cell, std::span<const float> values,
+               double iso);
+
+  // The band and its field values (brick-major, 512 per brick) of the last call; for tests.
+  const Band& last_band() const { return band_; }
+  std::vector<float> last_field() const;
+
+  const Stats& stats() const { return stats_; }
+  const Parameters& parameters() const { return p_; }
+
+ private:
+  struct Gpu;
+  Mesh run(std::span<const double> points, std::span<const double> velocity, const std::vector<float>* field,
+           double iso);
+  gpu::Context* ctx_;
+  Parameters p_;
+  Band band_;
+  Stats stats_;
+  std::unique_ptr<gpu::Buffer> table_;
+  std::unique_ptr<gpu::Buffer> field_;
+};
+
+}  // namespace vksph::surface
