@@ -1,5 +1,5 @@
 #version 450
-// Surfaces, step 6: the triangles of every cell from the case table; each corner is the welded
+// Surfaces, step 8: the triangles of every cell from the case table; each corner is the welded
 // vertex of a cell edge, found at the edge's lower point: its vertex offset plus the number of
 // that point's crossed edges on lower axes.
 #include "shaders/glsl/common.glsl"
@@ -10,6 +10,7 @@ layout(std430, binding = B_SURFACE_TABLE) readonly buffer Table { uint case_tabl
 layout(std430, binding = B_SURFACE_CELL_INFO) readonly buffer Info { uint cell_info[]; };
 layout(std430, binding = B_SURFACE_VERT_OFFSET) readonly buffer VertOffset { uint vert_offset[]; };
 layout(std430, binding = B_SURFACE_TRI_OFFSET) readonly buffer TriOffset { uint tri_offset[]; };
+layout(std430, binding = B_SURFACE_BRICK_TOTALS) readonly buffer Totals { uint brick_totals[]; };
 layout(std430, binding = B_SURFACE_TRIANGLES) writeonly buffer Tris { uint triangles[]; };
 
 #include "shaders/glsl/surface_bricks.glsl"
@@ -23,7 +24,9 @@ void main() {
   if (count == 0u) return;
   uint b = g / SURFACE_BRICK_POINTS;
   ivec3 l = brick_local(g % SURFACE_BRICK_POINTS);
-  uint first = tri_offset[g];
+  // triangle totals follow the vertex totals in the scanned brick totals
+  uint nb = S.brick_count;
+  uint first = brick_totals[nb + b] - brick_totals[nb] + tri_offset[g];
   for (uint t = 0u; t < count; ++t) {
     uint packed = case_table[base + t];
     for (uint k = 0u; k < 3u; ++k) {
@@ -33,7 +36,8 @@ void main() {
       o[(a + 1) % 3] = int(e & 1u);
       o[(a + 2) % 3] = int((e >> 1) & 1u);
       uint q = point_at(b, l, o);
-      uint v = q == SURFACE_NO_BRICK ? 0u : vert_offset[q] + bitCount(cell_info[q] & ((1u << a) - 1u));
+      uint v = q == SURFACE_NO_BRICK ? 0u
+               : brick_totals[q / SURFACE_BRICK_POINTS] + vert_offset[q] + bitCount(cell_info[q] & ((1u << a) - 1u));
       triangles[3u * (first + t) + k] = v;
     }
   }

@@ -1,5 +1,5 @@
 #version 450
-// Surfaces, step 5: one vertex per crossed grid edge, owned by the edge's lower point (welded:
+// Surfaces, step 7: one vertex per crossed grid edge, owned by the edge's lower point (welded:
 // every cell around the edge refers to it), placed by linear interpolation of f; the normal is
 // -grad f / |grad f| from the SPH gradient at the vertex, and the velocity (optional) is the
 // Shepard-normalised SPH interpolation sum W v_j / sum W.
@@ -13,8 +13,7 @@ layout(std430, binding = B_CELL_END) readonly buffer End { uint cell_end[]; };
 layout(std430, binding = B_SURFACE_BRICK_COORD) readonly buffer Bricks { ivec4 brick_coord[]; };
 layout(std430, binding = B_SURFACE_BRICK_NEIGHBOURS) readonly buffer Nbrs { uint brick_neighbours[]; };
 layout(std430, binding = B_SURFACE_FIELD) readonly buffer Field { float field[]; };
-layout(std430, binding = B_SURFACE_CELL_INFO) readonly buffer Info { uint cell_info[]; };
-layout(std430, binding = B_SURFACE_VERT_OFFSET) readonly buffer VertOffset { uint vert_offset[]; };
+layout(std430, binding = B_SURFACE_VERTEX_SOURCE) readonly buffer Source { uint vertex_source[]; };
 layout(std430, binding = B_SURFACE_VERTICES) writeonly buffer Verts { vec4 vertices[]; };
 layout(std430, binding = B_SURFACE_NORMALS) writeonly buffer Normals { vec4 normals[]; };
 layout(std430, binding = B_SURFACE_VERTEX_VELOCITY) writeonly buffer VVel { vec4 vertex_velocity[]; };
@@ -22,45 +21,41 @@ layout(std430, binding = B_SURFACE_VERTEX_VELOCITY) writeonly buffer VVel { vec4
 #include "shaders/glsl/surface_bricks.glsl"
 
 void main() {
-  uint g = global_index();
-  if (g >= pc.n) return;
-  uint mask = cell_info[g] & 7u;
-  if (mask == 0u) return;
+  uint vi = global_index();
+  if (vi >= pc.n) return;
+  uint src = vertex_source[vi];
+  uint g = src >> 2;
+  int a = int(src & 3u);
   uint b = g / SURFACE_BRICK_POINTS;
   ivec3 l = brick_local(g % SURFACE_BRICK_POINTS);
   ivec3 ip = brick_coord[b].xyz * int(SURFACE_BRICK) + l;
   vec3 p = S.origin.xyz + vec3(ip) * S.cell_size;
   float f0 = field[g];
-  uint out_index = vert_offset[g];
-  for (int a = 0; a < 3; ++a) {
-    if ((mask & (1u << a)) == 0u) continue;
-    ivec3 o = ivec3(0);
-    o[a] = 1;
-    uint q = point_at(b, l, o);
-    float f1 = q == SURFACE_NO_BRICK ? 0.0 : field[q];
-    float t = clamp((S.iso - f0) / (f1 - f0), 0.0, 1.0);
-    vec3 x = p;
-    x[a] += t * S.cell_size;
-    vec3 grad = vec3(0.0);
-    vec3 vsum = vec3(0.0);
-    float wsum = 0.0;
-    SURFACE_NEIGHBOUR_LOOP_BEGIN(x, position_sorted, cell_start, cell_end)
-      float d = sqrt(d2);
-      if (d > 0.0) grad += (spline_dw(d) / d) * r;
-      if ((S.flags & SURFACE_VELOCITY) != 0u) {
-        float w = spline_w(d);
-        vsum += w * velocity_sorted[j].xyz;
-        wsum += w;
-      }
-    SURFACE_NEIGHBOUR_LOOP_END
-    vec3 n = -grad;
-    float len = length(n);
-    if (len > 0.0) n /= len;
-    else { n = vec3(0.0); n[a] = f0 > f1 ? 1.0 : -1.0; }
-    vertices[out_index] = vec4(x, 0.0);
-    normals[out_index] = vec4(n, 0.0);
-    if ((S.flags & SURFACE_VELOCITY) != 0u)
-      vertex_velocity[out_index] = vec4(wsum > 0.0 ? vsum / wsum : vec3(0.0), 0.0);
-    ++out_index;
-  }
+  ivec3 o = ivec3(0);
+  o[a] = 1;
+  uint q = point_at(b, l, o);
+  float f1 = q == SURFACE_NO_BRICK ? 0.0 : field[q];
+  float t = clamp((S.iso - f0) / (f1 - f0), 0.0, 1.0);
+  vec3 x = p;
+  x[a] += t * S.cell_size;
+  vec3 grad = vec3(0.0);
+  vec3 vsum = vec3(0.0);
+  float wsum = 0.0;
+  SURFACE_NEIGHBOUR_LOOP_BEGIN(x, position_sorted, cell_start, cell_end)
+    float d = sqrt(d2);
+    if (d > 0.0) grad += (spline_dw(d) / d) * r;
+    if ((S.flags & SURFACE_VELOCITY) != 0u) {
+      float w = spline_w(d);
+      vsum += w * velocity_sorted[j].xyz;
+      wsum += w;
+    }
+  SURFACE_NEIGHBOUR_LOOP_END
+  vec3 n = -grad;
+  float len = length(n);
+  if (len > 0.0) n /= len;
+  else { n = vec3(0.0); n[a] = f0 > f1 ? 1.0 : -1.0; }
+  vertices[vi] = vec4(x, 0.0);
+  normals[vi] = vec4(n, 0.0);
+  if ((S.flags & SURFACE_VELOCITY) != 0u)
+    vertex_velocity[vi] = vec4(wsum > 0.0 ? vsum / wsum : vec3(0.0), 0.0);
 }

@@ -141,7 +141,9 @@ TEST_F(Surface, SphereIsOneClosedManifoldNearTheEqualVolumeSphere) {
   auto pts = lattice_ball({0.1, -0.2, 0.3}, R);
   const size_t n = pts.size() / 3;
   surface::Reconstructor rec(ctx(), params());
+  rec.set_timing(true);
   auto m = rec.reconstruct(pts);
+  for (const auto& [pass, ms] : rec.stats().pass_ms) std::printf("  %-28s %8.2f ms\n", pass.c_str(), ms);
   auto rep = surface::analyse(m);
   EXPECT_TRUE(rep.closed()) << rep.boundary_edges << " boundary, " << rep.nonmanifold_edges << " non-manifold, "
                             << rep.misoriented_edges << " misoriented edges";

@@ -229,7 +229,9 @@ Mesh Reconstructor::run(std::span<const double> points, std::span<const double> 
   gpu::Buffer info(ctx, uint64_t(npts) * 4, "surface_cell_info");
   gpu::Buffer vert_offset(ctx, uint64_t(npts) * 4, "surface_vert_offset");
   gpu::Buffer tri_offset(ctx, uint64_t(npts) * 4, "surface_tri_offset");
-  gpu::ExclusiveScan vert_scan(ctx, vert_offset, npts), tri_scan(ctx, tri_offset, npts);
+  const uint32_t nb = uint32_t(band_.bricks.size());
+  gpu::Buffer brick_totals(ctx, uint64_t(nb) * 8, "surface_brick_totals");
+  gpu::ExclusiveScan brick_scan(ctx, brick_totals, 2ull * nb);
   if (host_field) field_->write(std::span<const float>(*host_field));
 
   gpu::Bindings set(ctx);
@@ -238,11 +240,11 @@ Mesh Reconstructor::run(std::span<const double> points, std::span<const double> 
       .bind(gpu::B_SURFACE_BRICK_COORD, bricks).bind(gpu::B_SURFACE_BRICK_NEIGHBOURS, nbrs)
       .bind(gpu::B_SURFACE_FIELD, *field_).bind(gpu::B_SURFACE_CELL_INFO, info)
       .bind(gpu::B_SURFACE_VERT_OFFSET, vert_offset).bind(gpu::B_SURFACE_TRI_OFFSET, tri_offset)
-      .bind(gpu::B_SURFACE_TABLE, *table_);
+      .bind(gpu::B_SURFACE_TABLE, *table_).bind(gpu::B_SURFACE_BRICK_TOTALS, brick_totals);
   grid.bind(set);
 
   auto t1 = Clock::now();
-  gpu::Stream s(ctx);
+  gpu::Stream s(ctx, timing_);
   s.begin();
   gpu::Push pc{};
   s.fill(grid.cell_start(), gpu::CELL_EMPTY);
@@ -258,11 +260,14 @@ Mesh Reconstructor::run(std::span<const double> points, std::span<const double> 
   pc.n = npts;
   if (!host_field) s.dispatch(ctx.pipeline("surface_compute_field"), set, pc, npts);
   s.dispatch(ctx.pipeline("surface_classify_cells"), set, pc, npts);
-  vert_scan.record(s, npts);
-  tri_scan.record(s, npts);
+  // counts -> offsets: inside each brick, then over the bricks (vertex totals, then triangle totals)
+  gpu::Push pb{};
+  pb.n = nb;
+  s.dispatch(ctx.pipeline("surface_scan_bricks"), set, pb, nb);
+  brick_scan.record(s, 2 * nb);
   s.submit_and_wait();
-  const uint32_t nv = vert_scan.blocks().read<uint32_t>(1, uint64_t(vert_scan.block_count(npts)) * 4)[0];
-  const uint32_t nt = tri_scan.blocks().read<uint32_t>(1, uint64_t(tri_scan.block_count(npts)) * 4)[0];
+  const uint32_t nv = brick_totals.read<uint32_t>(1, uint64_t(nb) * 4)[0];
+  const uint32_t nt = brick_scan.blocks().read<uint32_t>(1, uint64_t(brick_scan.block_count(2 * nb)) * 4)[0] - nv;
   stats_.gpu_field_ms = ms_since(t1);
   stats_.vertices = nv;
   stats_.triangles = nt;
@@ -272,13 +277,18 @@ Mesh Reconstructor::run(std::span<const double> points, std::span<const double> 
   gpu::Buffer verts(ctx, uint64_t(nv) * 16, "surface_vertices"), normals(ctx, uint64_t(nv) * 16, "surface_normals");
   gpu::Buffer vvel(ctx, with_velocity ? uint64_t(nv) * 16 : 16, "surface_vertex_velocity");
   gpu::Buffer tris(ctx, uint64_t(nt) * 12, "surface_triangles");
-  set.bind(gpu::B_SURFACE_VERTICES, verts).bind(gpu::B_SURFACE_NORMALS, normals)
+  gpu::Buffer source(ctx, uint64_t(nv) * 4, "surface_vertex_source");
+  set.bind(gpu::B_SURFACE_VERTEX_SOURCE, source).bind(gpu::B_SURFACE_VERTICES, verts).bind(gpu::B_SURFACE_NORMALS, normals)
       .bind(gpu::B_SURFACE_VERTEX_VELOCITY, vvel).bind(gpu::B_SURFACE_TRIANGLES, tris);
   s.begin();
-  s.dispatch(ctx.pipeline("surface_emit_vertices"), set, pc, npts);
+  s.dispatch(ctx.pipeline("surface_list_vertices"), set, pc, npts);
+  gpu::Push pv{};
+  pv.n = nv;
+  s.dispatch(ctx.pipeline("surface_emit_vertices"), set, pv, nv);
   s.dispatch(ctx.pipeline("surface_emit_triangles"), set, pc, npts);
   s.submit_and_wait();
   stats_.gpu_emit_ms = ms_since(t2);
+  stats_.pass_ms = s.pass_ms();
 
   auto t3 = Clock::now();
   auto v4 = verts.read<float>(uint64_t(nv) * 4), n4 = normals.read<float>(uint64_t(nv) * 4);

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <span>
 #include <string>
@@ -46,6 +47,7 @@ Band dense_band(std::array<uint32_t, 3> dims, std::array<double, 3> origin, doub
 struct Stats {
   uint64_t particles = 0, bricks = 0, points = 0, vertices = 0, triangles = 0;
   double band_ms = 0, gpu_field_ms = 0, gpu_emit_ms = 0, download_ms = 0, total_ms = 0;
+  std::map<std::string, double> pass_ms;  // GPU time per pass when timing is on
 };
 
 class Reconstructor {
@@ -68,6 +70,8 @@ class Reconstructor {
 
   const Stats& stats() const { return stats_; }
   const Parameters& parameters() const { return p_; }
+  // GPU timestamps per pass (costly on lavapipe; off by default).
+  void set_timing(bool on) { timing_ = on; }
 
  private:
   struct Gpu;
@@ -77,6 +81,7 @@ class Reconstructor {
   Parameters p_;
   Band band_;
   Stats stats_;
+  bool timing_ = false;
   std::unique_ptr<gpu::Buffer> table_;
   std::unique_ptr<gpu::Buffer> field_;
 };
