@@ -258,7 +258,11 @@ Mesh Reconstructor::run(std::span<const double> points, std::span<const double> 
   }
   pc = {};
   pc.n = npts;
-  if (!host_field) s.dispatch(ctx.pipeline("surface_compute_field"), set, pc, npts);
+  if (!host_field) {
+    gpu::Push pr{};
+    pr.n = npts / gpu::SURFACE_BRICK;  // rows of 8 points
+    s.dispatch(ctx.pipeline("surface_compute_field"), set, pr, pr.n);
+  }
   s.dispatch(ctx.pipeline("surface_classify_cells"), set, pc, npts);
   // counts -> offsets: inside each brick, then over the bricks (vertex totals, then triangle totals)
   gpu::Push pb{};
