@@ -130,6 +130,15 @@ Reconstructor::Reconstructor(gpu::Context& ctx, Parameters p) : ctx_(&ctx), p_(p
   const auto& t = case_table();
   table_ = std::make_unique<gpu::Buffer>(ctx, t.packed.size() * 4, "surface_case_table");
   table_->write(std::span<const uint32_t>(t.packed));
+  // compile every pass now, so reconstruct() times only the work
+  auto t0 = Clock::now();
+  for (const char* pass : {"surface_hash_particles", "count_cells", "scan_blocks", "scan_block_sums",
+                           "add_block_offsets", "scatter_cells", "sort_cells", "find_cell_ranges",
+                           "surface_reorder_particles", "surface_compute_field", "surface_classify_cells",
+                           "surface_scan_bricks", "surface_list_vertices", "surface_emit_vertices",
+                           "surface_emit_triangles"})
+    ctx.pipeline(pass);
+  pipeline_ms_ = ms_since(t0);
 }
 
 Reconstructor::~Reconstructor() = default;

@@ -72,6 +72,8 @@ class Reconstructor {
   const Parameters& parameters() const { return p_; }
   // GPU timestamps per pass (costly on lavapipe; off by default).
   void set_timing(bool on) { timing_ = on; }
+  // Milliseconds spent compiling the passes when this reconstructor was made.
+  double pipeline_ms() const { return pipeline_ms_; }
 
  private:
   struct Gpu;
@@ -82,6 +84,7 @@ class Reconstructor {
   Band band_;
   Stats stats_;
   bool timing_ = false;
+  double pipeline_ms_ = 0;
   std::unique_ptr<gpu::Buffer> table_;
   std::unique_ptr<gpu::Buffer> field_;
 };

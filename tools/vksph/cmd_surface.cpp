@@ -321,10 +321,14 @@ Command surface_command() {
         std::printf("surface: %zu frames (%zu already done), %.1f s wall\nseries: %s\n", processed,
                     jobs.size() - pending, wall, fs::absolute(out_dir + "/surface.pvd").lexically_normal().c_str());
       } else {
-        std::printf("surface: %llu particles -> %llu vertices, %llu triangles, %llu pieces, %s, %.2f s\nmesh: %s\n",
-                    (unsigned long long)rec.stats().particles, (unsigned long long)last.vertices,
+        const auto& st = rec.stats();
+        std::printf("surface: %llu particles -> %llu vertices, %llu triangles, %llu pieces, %s, %.2f s\n"
+                    "reconstruct %.1f ms after %.0f ms compiling passes (band %.1f ms: %llu bricks, field+classify %.1f ms, emit %.1f ms, download %.1f ms)\n"
+                    "mesh: %s\n",
+                    (unsigned long long)st.particles, (unsigned long long)last.vertices,
                     (unsigned long long)last.triangles, (unsigned long long)last.components,
-                    last.closed() ? "closed" : "open", wall, single_out.c_str());
+                    last.closed() ? "closed" : "open", wall, st.total_ms, rec.pipeline_ms(), st.band_ms, (unsigned long long)st.bricks,
+                    st.gpu_field_ms, st.gpu_emit_ms, st.download_ms, single_out.c_str());
       }
       return 0;
     } catch (const std::exception& e) {
