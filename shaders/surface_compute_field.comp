@@ -40,8 +40,12 @@ void main() {
           float ryz2 = ry * ry + rz * rz;
           if (ryz2 >= r2) continue;
           if (hash_cell_of(xj) != cell) continue;
-          for (uint k = 0u; k < SURFACE_BRICK; ++k) {
-            float rx = S.origin.x + float(ip.x + int(k)) * S.cell_size - xj.x;
+          // only the row's points within the support: |x_k - x_j| < sqrt(r^2 - ryz^2)
+          float reach = sqrt(r2 - ryz2);
+          int k_lo = max(0, int(ceil((xj.x - reach - p0.x) / S.cell_size)) - 1);
+          int k_hi = min(int(SURFACE_BRICK) - 1, int(floor((xj.x + reach - p0.x) / S.cell_size)) + 1);
+          for (int k = k_lo; k <= k_hi; ++k) {
+            float rx = S.origin.x + float(ip.x + k) * S.cell_size - xj.x;
             float d2 = rx * rx + ryz2;
             if (d2 < r2) f[k] += spline_w(sqrt(d2));
           }
