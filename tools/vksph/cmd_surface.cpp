@@ -29,7 +29,7 @@ struct SurfaceArgs {
   std::vector<std::string> formats;
   std::optional<double> spacing;
   double support = 2.0, cell = 0.5, iso = 0.6;
-  bool velocity = false, force = false;
+  bool velocity = false, force = false, pass_times = false;
   int smooth = 0;
   uint64_t min_component = 0;
 };
@@ -119,6 +119,7 @@ Command surface_command() {
     sub->add_option("--min-component", a->min_component,
                     "remove connected pieces with fewer triangles than this (default 0: keep all)");
     sub->add_flag("--force", a->force, "recompute frames that are already written");
+    sub->add_flag("--pass-times", a->pass_times, "print GPU milliseconds per pass (timestamps; slower on lavapipe)");
     sub->add_option("--device", a->device, "Vulkan device index or name (see vksph devices; also VKSPH_DEVICE)");
     return sub;
   };
@@ -273,6 +274,7 @@ Command surface_command() {
         return 2;
       }
       surface::Reconstructor rec(*ctx, p);
+      rec.set_timing(a->pass_times);
       if (series) {
         fs::create_directories(out_dir + "/surface");
         out_pvd.emplace(out_dir + "/surface.pvd");
@@ -307,6 +309,8 @@ Command surface_command() {
         }
         ++processed;
         last = surface::analyse(m);
+        if (a->pass_times)
+          for (const auto& [pass, ms] : rec.stats().pass_ms) std::printf("  %-28s %9.2f ms\n", pass.c_str(), ms);
         if (tty) {
           double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
           double eta = el / processed * double(pending - processed);
