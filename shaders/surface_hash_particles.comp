@@ -1,6 +1,6 @@
 #version 450
-// Surfaces, step 1: the spatial-hash key of every particle's neighbour cell (edge = support;
-// Teschner et al. 2003), so the counting sort of the neighbour grid can bin them sparsely.
+// Surfaces, step 1: the key of every particle's neighbour cell (edge = support; glsl/surface.glsl),
+// so the counting sort of the neighbour grid bins them in O(N) memory.
 #include "shaders/glsl/common.glsl"
 #include "shaders/glsl/surface.glsl"
 

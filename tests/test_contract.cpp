@@ -93,7 +93,7 @@ TEST(Contract, SurfaceParamsMatchStd430) {
   std::vector<uint32_t> want = {offsetof(S, origin), offsetof(S, cell_size), offsetof(S, support), offsetof(S, iso),
                                 offsetof(S, kernel_norm), offsetof(S, kernel_grad_norm), offsetof(S, volume),
                                 offsetof(S, brick_count), offsetof(S, particle_count), offsetof(S, hash_size),
-                                offsetof(S, flags), offsetof(S, pad0), offsetof(S, pad1)};
+                                offsetof(S, flags), offsetof(S, hash_dim_x), offsetof(S, hash_dim_y)};
   for (const char* pass : {"surface_compute_field", "surface_emit_vertices"})
     EXPECT_EQ(spirv_member_offsets(shader_spirv(pass, false), want.size()), want) << pass;
 }

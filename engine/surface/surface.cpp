@@ -197,7 +197,18 @@ Mesh Reconstructor::run(std::span<const double> points, std::span<const double> 
                                 std::to_string(n) + " particles");
   gpu::Context& ctx = *ctx_;
   const uint32_t npts = uint32_t(band_.points());
-  const uint32_t hash_size = n > 0 ? next_pow2(std::max<uint32_t>(2 * n, 1024)) : 1;
+  // neighbour cells: the particles' box of cells when it has at most max(N, 1024) cells, else a
+  // table of that size the box wraps around (glsl/surface.glsl)
+  const double r_m = p_.support * p_.spacing;
+  std::array<uint64_t, 3> hash_dims{1, 1, 1};
+  if (n > 0) {
+    std::array<double, 3> hi{points[0], points[1], points[2]};
+    for (uint32_t i = 0; i < n; ++i)
+      for (int a = 0; a < 3; ++a) hi[a] = std::max(hi[a], points[3 * i + a]);
+    for (int a = 0; a < 3; ++a) hash_dims[a] = uint64_t(std::floor((hi[a] - band_.origin[a]) / r_m)) + 3;
+  }
+  const uint64_t box_cells = hash_dims[0] * hash_dims[1] * hash_dims[2];
+  const uint32_t hash_size = n > 0 ? uint32_t(std::min<uint64_t>(box_cells, std::max<uint32_t>(n, 1024))) : 1;
 
   // constants
   gpu::SurfaceParams sp{};
@@ -213,6 +224,9 @@ Mesh Reconstructor::run(std::span<const double> points, std::span<const double> 
   sp.particle_count = n;
   sp.hash_size = hash_size;
   sp.flags = with_velocity ? gpu::SURFACE_VELOCITY : 0u;
+  // wrapped to 32 bits like the shader's arithmetic (only the key's spread matters there)
+  sp.hash_dim_x = uint32_t(hash_dims[0]);
+  sp.hash_dim_y = uint32_t(hash_dims[1]);
   gpu::Buffer params(ctx, sizeof(sp), "surface_params");
   params.upload(&sp, sizeof(sp));
 

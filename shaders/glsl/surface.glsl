@@ -7,10 +7,13 @@ layout(std430, binding = B_PARAMS) readonly buffer SurfaceParamsBlock { VKSPH_SU
 ivec3 brick_local(uint l) { return ivec3(l & 7u, (l >> 3) & 7u, l >> 6); }
 uint local_index(ivec3 l) { return uint(l.x) + 8u * (uint(l.y) + 8u * uint(l.z)); }
 
-// Spatial hash of the particles' neighbour cells (edge = support), Teschner et al. 2003.
+// Neighbour cells (edge = support) keyed by their linear index in the particles' box modulo the
+// table size: a dense grid with coherent memory for compact fluid, a spatial hash (Teschner et al.
+// 2003) with O(N) memory for a splash across a big box; colliding cells are told apart by the
+// particle's own cell in the neighbour loop.
 ivec3 hash_cell_of(vec3 x) { return ivec3(floor((x - S.origin.xyz) / S.support)); }
 uint hash_key(ivec3 c) {
-  return (uint(c.x) * 73856093u ^ uint(c.y) * 19349663u ^ uint(c.z) * 83492791u) & (S.hash_size - 1u);
+  return (uint(c.x) + S.hash_dim_x * (uint(c.y) + S.hash_dim_y * uint(c.z))) % S.hash_size;
 }
 
 // Cubic spline (Monaghan 1992) with support r: W(d) and dW/dd.

@@ -194,10 +194,10 @@ VKSPH_CONST B_SURFACE_ANISOTROPY = 23;        // mat4 per particle (sorted): G o
   float volume;           /* particle volume spacing^3 [m^3] */                                  \
   uint brick_count;                                                                              \
   uint particle_count;                                                                           \
-  uint hash_size;         /* spatial hash table size, a power of two */                          \
+  uint hash_size;         /* neighbour-cell table size */                                        \
   uint flags;             /* SURFACE_* bits */                                                   \
-  uint pad0;                                                                                     \
-  uint pad1;
+  uint hash_dim_x;        /* neighbour cells along x and y of the particles' box */              \
+  uint hash_dim_y;
 
 #ifdef __cplusplus
 struct SurfaceParams { VKSPH_SURFACE_PARAMS_FIELDS(Float4) };
