@@ -167,7 +167,6 @@ VKSPH_CONST SURFACE_BRICK_POINTS = 512;
 VKSPH_CONST SURFACE_NO_BRICK = 0xFFFFFFFFu;   // brick_neighbours: that brick is not in the band
 VKSPH_CONST SURFACE_TABLE_STRIDE = 16;        // uints per case: 15 packed triangles, then the count
 VKSPH_CONST SURFACE_VELOCITY = 1u;            // SurfaceParams.flags: interpolate velocity at vertices
-VKSPH_CONST SURFACE_ANISOTROPIC = 2u;         // SurfaceParams.flags: Yu & Turk 2013 kernels
 VKSPH_CONST B_SURFACE_FIELD = 4;              // float per grid point (normalised density)
 VKSPH_CONST B_SURFACE_CELL_INFO = 5;          // uint per point: bits 0-2 crossed +x/+y/+z edges, 8-15 cube case
 VKSPH_CONST B_SURFACE_VERT_OFFSET = 3;        // uint per point: vertex count, then offset inside its brick
@@ -181,7 +180,6 @@ VKSPH_CONST B_SURFACE_VERTICES = 17;          // vec4 per vertex
 VKSPH_CONST B_SURFACE_NORMALS = 18;           // vec4 per vertex
 VKSPH_CONST B_SURFACE_TRIANGLES = 19;         // uint[3] per triangle
 VKSPH_CONST B_SURFACE_VERTEX_VELOCITY = 22;   // vec4 per vertex
-VKSPH_CONST B_SURFACE_ANISOTROPY = 23;        // mat4 per particle (sorted): G of Yu & Turk 2013, w = det G
 
 // Constants of one surface reconstruction, std430, float32.
 #define VKSPH_SURFACE_PARAMS_FIELDS(VEC4)                                                        \
