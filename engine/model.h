@@ -41,6 +41,7 @@ struct Model {
   bool viscosity_pass = false;
   bool clamp_pressure = true;  // p = max(p, 0) unless the domain is periodic on every axis
   bool boundary_particles = true;
+  double pcisph_delta = 0.0;   // PCISPH delta * dt^2 [Pa s^2 m^3/kg] from the prototype lattice
 };
 
 Model make_model(const Scene& scene);

@@ -1,6 +1,8 @@
 #include "engine/particles.h"
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 #include <numbers>
 #include <random>
 
@@ -32,6 +34,50 @@ template <class F> void for_lattice(const Vec3& lo, const Vec3& hi, int d, doubl
         Vec3 p{lo[0] + (i + 0.5) * dx, lo[1] + (j + 0.5) * dx, d == 3 ? lo[2] + (k + 0.5) * dx : 0.0};
         f(p);
       }
+}
+
+
+// Hydrostatic start: density at depth d is the EOS inverse of p = rho0 |g| d (Tait:
+// rho/rho0 = (1 + p/B)^(1/7), Becker & Teschner 2007 eq. 6; linear: 1 + p/k), and each vertical
+// lattice gap of a column shrinks by rho0/rho, so the column starts at rest instead of dropping
+// and ringing (its lowest acoustic mode damps over tens of seconds). Only for gravity along one axis.
+void compress_hydrostatically(const Model& m, ParticleSet& ps) {
+  const Vec3& g = m.scene.simulation.gravity;
+  int axis = -1, nonzero = 0;
+  for (int a = 0; a < m.dimension; ++a)
+    if (g[a] != 0.0) axis = a, ++nonzero;
+  if (nonzero != 1 || ps.size() == 0) return;
+  const double up = g[axis] < 0 ? 1.0 : -1.0, gabs = std::abs(g[axis]), dx = m.spacing;
+  const double rho0 = m.scene.fluid.rest_density;
+  auto compression = [&](double depth) {  // rho0 / rho at this depth
+    double p = rho0 * gabs * std::max(depth, 0.0);
+    double ratio = m.scene.fluid.eos == Eos::tait ? std::pow(1.0 + p / m.eos_stiffness, 1.0 / 7.0)
+                                                  : 1.0 + p / (rho0 * m.eos_stiffness);
+    return 1.0 / ratio;
+  };
+  // Columns: particles with the same transverse lattice coordinates.
+  std::map<std::array<long long, 2>, std::vector<size_t>> columns;
+  for (size_t i = 0; i < ps.size(); ++i) {
+    std::array<long long, 2> key{0, 0};
+    int k = 0;
+    for (int a = 0; a < m.dimension; ++a)
+      if (a != axis) key[k++] = std::llround(ps.position[i][a] / dx * 4.0);
+    columns[key].push_back(i);
+  }
+  for (auto& [key, idx] : columns) {
+    auto height = [&](size_t i) { return up * ps.position[i][axis]; };
+    std::sort(idx.begin(), idx.end(), [&](size_t a, size_t b) { return height(a) < height(b); });
+    const double top = height(idx.back()) + 0.5 * dx;
+    double prev_old = height(idx[0]), prev_new = prev_old;
+    for (size_t k = 1; k < idx.size(); ++k) {
+      double h = height(idx[k]), gap = h - prev_old;
+      // a gap wider than the lattice (an obstacle in the column) keeps its width
+      double scaled = gap < 1.5 * dx ? gap * compression(top - 0.5 * (h + prev_old)) : gap;
+      prev_old = h;
+      prev_new += scaled;
+      ps.position[idx[k]][axis] = up * prev_new;
+    }
+  }
 }
 
 }  // namespace
@@ -66,6 +112,8 @@ ParticleSet make_fluid(const Model& m) {
       out.velocity.push_back(sp.velocity);
     });
   }
+  // (PCISPH holds density at rho0: its fluid starts uncompressed)
+  if (s.fluid.hydrostatic_start && s.simulation.solver == Solver::wcsph) compress_hydrostatically(m, out);
   if (s.fluid.jitter > 0) {
     std::mt19937_64 rng(s.simulation.seed);
     std::uniform_real_distribution<double> u(-s.fluid.jitter * dx, s.fluid.jitter * dx);

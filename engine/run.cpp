@@ -28,7 +28,9 @@ using Clock = std::chrono::steady_clock;
 
 const std::vector<std::string> kLogColumns = {
     "t", "dt", "dt_limit", "steps", "max_speed", "density_error_max", "density_error_mean", "iterations",
-    "kinetic_energy", "potential_energy", "lost_particles", "wall_s"};
+    "kinetic_energy", "potential_energy", "lost_particles", "wall_s",
+    // PCISPH: the loop's final predicted density error (its norm) and mean iterations since the last frame
+    "solver_density_error", "mean_iterations"};
 
 std::string fmt(double v) {
   char b[32];
@@ -175,6 +177,9 @@ RunResult run_simulation(const RunOptions& opt) {
     return {1, "failed", e.what()};
   }
 
+  uint64_t iter_sum = 0, iter_steps = 0, iter_total = 0;  // PCISPH iterations
+  int failed_steps = 0;                                   // consecutive PCISPH steps above eta
+  bool warned = false;
   auto emit_frame = [&](bool sanitize_data) {
     io::Frame f = sim->frame(frame_index);
     if (sanitize_data) sanitize(f);
@@ -184,7 +189,10 @@ RunResult run_simulation(const RunOptions& opt) {
                fmt(st.max_speed),         fmt(st.max_compression),
                fmt(st.mean_compression),  std::to_string(st.iterations),
                fmt(st.kinetic_energy),    fmt(st.potential_energy),
-               std::to_string(st.lost),   fmt(wall())};
+               std::to_string(st.lost),   fmt(wall()),
+               fmt(scene.pcisph.error == ErrorNorm::mean ? st.pcisph_mean_error : st.pcisph_max_error),
+               fmt(iter_steps ? double(iter_sum) / double(iter_steps) : 0.0)};
+    iter_sum = 0, iter_steps = 0;
     std::vector<double> prow = {sim->time()};
     if (!scene.probes.empty())
       for (double v : sample_probes(model, f)) prow.push_back(v);
@@ -227,6 +235,7 @@ RunResult run_simulation(const RunOptions& opt) {
     res.fluid_particles = sim->fluid_count();
     uint64_t here = res.steps - (ckpt ? ckpt->step : 0);
     res.mean_dt = here ? dt_sum / double(here) : 0;
+    res.mean_iterations = here ? double(iter_total) / double(here) : 0;
     double gpu_ms = 0;
     for (const auto& [k, v] : sim->pass_ms_per_step()) gpu_ms += v;
     res.gpu_s = gpu_ms * double(here) / 1000;  // estimated from the timed steps
@@ -257,6 +266,7 @@ RunResult run_simulation(const RunOptions& opt) {
       last_limit = choice.limit;
       dt_sum += dt;
       ++steps_this_run;
+      iter_sum += sim->stats().iterations, iter_total += sim->stats().iterations, ++iter_steps;
 
       // Guard (DESIGN.md §3.1: one clear message; every frame so far kept; exit 1).
       const StepStats& st = sim->stats();
@@ -276,9 +286,24 @@ RunResult run_simulation(const RunOptions& opt) {
         pass = "integrate";
         failure = std::to_string(st.lost) + " particles left the domain (guard.max_lost_fraction " +
                   fmt(scene.guard.max_lost_fraction) + ")";
+      } else if (st.pcisph_failed && ++failed_steps >= scene.pcisph.max_failed_steps) {
+        culprit = st.max_compression_id;
+        pass = "pcisph_correct_pressure";
+        failure = "the PCISPH loop ended above pcisph.max_density_error " + fmt(scene.pcisph.max_density_error) +
+                  " for " + std::to_string(failed_steps) + " consecutive steps (pcisph.max_failed_steps) at " +
+                  std::to_string(scene.pcisph.max_iterations) + " iterations";
       } else if (dt < 1e-6 * first_dt && !lands) {
         pass = "integrate";
         failure = "the time step collapsed to " + fmt(dt) + " s (" + choice.limit + " limit)";
+      }
+      if (!st.pcisph_failed) failed_steps = 0;
+      else if (!warned && failure.empty()) {
+        warned = true;
+        std::fprintf(stderr, "warning: step %llu (t = %s s): the PCISPH loop reached pcisph.max_iterations = %d with "
+                     "density error %s above pcisph.max_density_error %s (warned once)\n",
+                     (unsigned long long)sim->steps(), fmt(sim->time()).c_str(), scene.pcisph.max_iterations,
+                     fmt(scene.pcisph.error == ErrorNorm::mean ? st.pcisph_mean_error : st.pcisph_max_error).c_str(),
+                     fmt(scene.pcisph.max_density_error).c_str());
       }
       if (!failure.empty()) {
         std::string msg = "error: run unstable at step " + std::to_string(sim->steps()) + ", t = " +

@@ -30,6 +30,7 @@ struct RunResult {
   double wall_s = 0;
   uint32_t fluid_particles = 0;
   double mean_dt = 0;
+  double mean_iterations = 0;   // PCISPH iterations per step (0 for WCSPH)
   double gpu_s = 0;
 };
 

@@ -83,6 +83,7 @@ struct Scene {
     Eos eos = Eos::tait;
     double speed_of_sound = 0.0;   // [m/s]; 0 = derived
     double jitter = 0.0;           // fraction of spacing
+    bool hydrostatic_start = true; // compress the initial lattice to hydrostatic density
     std::vector<FluidBox> boxes;
     std::vector<FluidSphere> spheres;
   } fluid;

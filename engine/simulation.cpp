@@ -25,6 +25,7 @@ const char* bad_pass_name(uint32_t bits) {
   if (bits & gpu::BAD_DENSITY) return "compute_density";
   if (bits & gpu::BAD_FORCES) return "compute_forces";
   if (bits & gpu::BAD_INTEGRATE) return "integrate";
+  if (bits & gpu::BAD_PCISPH) return "pcisph_correct_pressure/pcisph_pressure_force";
   return "none";
 }
 
@@ -76,6 +77,12 @@ Plan make_plan(const Model& m, uint32_t nf, uint32_t nb, uint32_t wg) {
     if (nb > 0) fixed("boundary_cell_rank", 4ull * nb);
   }
   if (m.scene.wants_field("neighbours")) per("neighbour_count", 4);
+  const bool pcisph = m.scene.simulation.solver == Solver::pcisph;
+  if (pcisph) {
+    per("predicted_position", 4 * r);
+    per("pressure_accel", 4 * r);
+    fixed("pcisph_state", sizeof(gpu::PcisphState));
+  }
   if (nb > 0) {
     fixed("boundary_position", 2 * 4 * r * nb);  // + sorted copy
     fixed("boundary_velocity", 2 * 4 * r * nb);
@@ -86,6 +93,10 @@ Plan make_plan(const Model& m, uint32_t nf, uint32_t nb, uint32_t wg) {
   }
   for (const auto& s : grid_passes(nf, sort)) p.setup_passes.push_back(s);
   p.setup_passes.insert(p.setup_passes.end(), {"compute_density", "compute_forces", "reduce_stats", "finish_stats"});
+  if (pcisph)
+    p.step_passes.push_back("pcisph loop x" + std::to_string(m.scene.pcisph.min_iterations) + ".." +
+                            std::to_string(m.scene.pcisph.max_iterations) +
+                            " [pcisph_predict, pcisph_correct_pressure, pcisph_pressure_force, pcisph_finish_error]");
   p.step_passes.push_back("integrate");
   for (const auto& s : grid_passes(nf, sort)) p.step_passes.push_back(s);
   p.step_passes.insert(p.step_passes.end(), {"compute_density", "compute_forces", "reduce_stats", "finish_stats"});
@@ -129,7 +140,9 @@ Simulation::Simulation(gpu::Context& ctx, const Model& model, bool timing, const
                {gpu::SPEC_BOUNDARY, model_.boundary_particles ? gpu::BOUNDARY_PARTICLES : gpu::BOUNDARY_REFLECT},
                {gpu::SPEC_PERIODIC, model_.periodic_mask},
                {gpu::SPEC_CLAMP_PRESSURE, model_.clamp_pressure ? 1u : 0u},
-               {gpu::SPEC_SURFACE_TENSION, s.fluid.surface_tension > 0 ? 1u : 0u}};
+               {gpu::SPEC_SURFACE_TENSION, s.fluid.surface_tension > 0 ? 1u : 0u},
+               {gpu::SPEC_SOLVER, s.simulation.solver == Solver::pcisph ? gpu::SOLVER_PCISPH : gpu::SOLVER_WCSPH}};
+  pcisph_ = s.simulation.solver == Solver::pcisph;
 
   if (!given) {
     // Refuse a scene that cannot fit before building its particles on the host.
@@ -170,6 +183,11 @@ Simulation::Simulation(gpu::Context& ctx, const Model& model, bool timing, const
   dummy_ = std::make_unique<Buffer>(ctx, 16, "unused");
   if (s.wants_field("neighbours"))
     neighbour_count_ = std::make_unique<Buffer>(ctx, uint64_t(nf) * 4, "neighbour_count");
+  if (pcisph_) {
+    predicted_position_ = std::make_unique<Buffer>(ctx, uint64_t(nf) * r4, "predicted_position");
+    pressure_accel_ = std::make_unique<Buffer>(ctx, uint64_t(nf) * r4, "pressure_accel");
+    solver_state_ = std::make_unique<Buffer>(ctx, sizeof(gpu::PcisphState), "pcisph_state");
+  }
 
   // The fluid set: every buffer the step's passes read or write.
   fluid_set_ = std::make_unique<gpu::Bindings>(ctx);
@@ -201,7 +219,10 @@ void Simulation::bind_fluid(gpu::Bindings& f) const {
       .bind(gpu::B_STATS, *stats_buf_).bind(gpu::B_PARTIALS, *partials_)
       .bind(gpu::B_BOUNDARY_POSITION, boundary_->position)
       .bind(gpu::B_BOUNDARY_CELL_START, boundary_grid_->cell_start())
-      .bind(gpu::B_BOUNDARY_CELL_END, boundary_grid_->cell_end());
+      .bind(gpu::B_BOUNDARY_CELL_END, boundary_grid_->cell_end())
+      .bind(gpu::B_PREDICTED_POSITION, predicted_position_ ? *predicted_position_ : *dummy_)
+      .bind(gpu::B_PRESSURE_ACCEL, pressure_accel_ ? *pressure_accel_ : *dummy_)
+      .bind(gpu::B_SOLVER_STATE, solver_state_ ? *solver_state_ : *dummy_);
   grid_->bind(f);
 }
 
@@ -252,6 +273,11 @@ void Simulation::upload_params() {
     p.boundary_volume = model_.boundary_volume;
     p.wall_thickness = model_.wall_layers * model_.spacing;
     p.surface_tension = s.fluid.surface_tension / (s.fluid.rest_density * std::pow(model_.smoothing_length, 3));
+    p.pcisph_delta = model_.pcisph_delta;
+    p.pcisph_eta = s.pcisph.max_density_error;
+    p.pcisph_min_iterations = uint32_t(std::max(s.pcisph.min_iterations, 1));
+    p.pcisph_max_iterations = uint32_t(std::max(s.pcisph.max_iterations, s.pcisph.min_iterations));
+    p.pcisph_error_mean = s.pcisph.error == ErrorNorm::mean ? 1u : 0u;
     p.grid_dim_x = model_.grid_dims[0];
     p.grid_dim_y = model_.grid_dims[1];
     p.grid_dim_z = model_.grid_dims[2];
@@ -316,9 +342,11 @@ void Simulation::set_state(const std::vector<Vec3>& position, const std::vector<
     stream_->fill(boundary_grid_->cell_start(), gpu::CELL_EMPTY);
   }
   record_clear_stats(*stream_);
-  record_dynamics(*stream_);
+  if (pcisph_) stream_->fill(*pressure_accel_, 0);
+  record_dynamics(*stream_, gpu::FLAG_EOS_PRESSURE);
   stream_->submit_and_wait();
   read_stats();
+  pressure_sort_stale_ = false;
 }
 
 void Simulation::initialize() {
@@ -333,9 +361,10 @@ void Simulation::record_clear_stats(gpu::Stream& s) {
   s.fill(*stats_buf_, gpu::NO_PARTICLE, offsetof(gpu::Stats, bad_id), 4);
 }
 
-void Simulation::record_dynamics(gpu::Stream& s) {
+void Simulation::record_dynamics(gpu::Stream& s, uint32_t flags) {
   gpu::Push p{};
   p.n = fluid_count_;
+  p.flags = flags;
   grid_->record_build(s, *fluid_set_, cfg_, *fluid_, 4 * real_bytes_);
   s.dispatch(ctx_->pipeline("compute_density", cfg_.fp64, cfg_.spec), *fluid_set_, p, fluid_count_);
   s.dispatch(ctx_->pipeline("compute_forces", cfg_.fp64, cfg_.spec), *fluid_set_, p, fluid_count_);
@@ -358,12 +387,50 @@ void Simulation::step(double dt) {
   timed_steps_ += timed;
   stream_->begin();
   record_clear_stats(*stream_);
+  if (pcisph_) run_pcisph_loop(p);
   stream_->dispatch(ctx_->pipeline("integrate", cfg_.fp64, cfg_.spec), *fluid_set_, p, fluid_count_);
   record_dynamics(*stream_);
   stream_->submit_and_wait();
   read_stats();
+  if (pcisph_) {
+    stats_.iterations = int(pcisph_state_.iterations);
+    stats_.pcisph_max_error = pcisph_max_error_;
+    stats_.pcisph_mean_error = pcisph_state_.mean_error;
+    double err = model_.scene.pcisph.error == ErrorNorm::mean ? stats_.pcisph_mean_error : stats_.pcisph_max_error;
+    stats_.pcisph_failed = err > model_.scene.pcisph.max_density_error;
+    pressure_sort_stale_ = true;
+  }
   time_ += dt;
   ++steps_;
+}
+
+// Solenthaler & Pajarola 2009, Alg. 1, on the positions of time t: from p = 0, repeat {predict
+// x*, v* -> predicted density and pressure update -> pressure acceleration -> exit test} in batches
+// recorded into the step's command buffer; the exit test runs on the device (iterations past
+// convergence return at once), the host reads the loop state between batches.
+void Simulation::run_pcisph_loop(const gpu::Push& p) {
+  const auto& pc = model_.scene.pcisph;
+  const uint32_t max_it = uint32_t(std::max(pc.max_iterations, pc.min_iterations));
+  stream_->fill(*pressure_, 0);
+  stream_->fill(*pressure_accel_, 0);
+  stream_->fill(*solver_state_, 0);
+  uint32_t recorded = 0, batch = uint32_t(std::max(pc.min_iterations, 1)) + 1;
+  gpu::Push q{};
+  q.n = partial_count_;
+  while (true) {
+    for (uint32_t k = 0; k < batch && recorded < max_it; ++k, ++recorded) {
+      stream_->dispatch(ctx_->pipeline("pcisph_predict", cfg_.fp64, cfg_.spec), *fluid_set_, p, fluid_count_);
+      stream_->dispatch(ctx_->pipeline("pcisph_correct_pressure", cfg_.fp64, cfg_.spec), *fluid_set_, p, fluid_count_);
+      stream_->dispatch(ctx_->pipeline("pcisph_pressure_force", cfg_.fp64, cfg_.spec), *fluid_set_, p, fluid_count_);
+      stream_->dispatch_groups(ctx_->pipeline("pcisph_finish_error", cfg_.fp64, cfg_.spec), *fluid_set_, q, 1);
+    }
+    stream_->submit_and_wait();
+    solver_state_->download(&pcisph_state_, sizeof pcisph_state_);
+    stream_->begin();
+    if (pcisph_state_.converged || recorded >= max_it) break;
+    batch = kPcisphBatch;
+  }
+  std::memcpy(&pcisph_max_error_, &pcisph_state_.max_error_bits, 4);
 }
 
 void Simulation::read_stats() {
@@ -429,6 +496,13 @@ io::Frame Simulation::frame(uint64_t index) const {
   };
   auto pos = get(fluid_->position, 4), vel = get(fluid_->velocity, 4);
   auto rho = get(*density_, 1), p = get(*pressure_, 1);
+  if (pressure_sort_stale_) {
+    // PCISPH pressures are in the order before the step's re-sort: follow the sort's pairs
+    auto pairs = grid_->pairs().read<uint32_t>(2ull * n);
+    std::vector<double> q(n);
+    for (uint32_t i = 0; i < n; ++i) q[i] = p[pairs[2ull * i + 1]];
+    p.swap(q);
+  }
   // Output is in stable-id order (ids are a permutation of 0..n-1).
   std::vector<uint32_t> where(n);
   for (uint32_t i = 0; i < n; ++i) where[ids[i]] = i;

@@ -41,6 +41,8 @@ struct StepStats {
   uint32_t bad_pass = 0, bad_id = 0;  // guard: BAD_* bits and the stable id
   std::array<uint32_t, 6> outside{};  // particles outside the grid: -x, +x, -y, +y, -z, +z
   int iterations = 0;                 // solver iterations (PCISPH), 0 for WCSPH
+  double pcisph_max_error = 0, pcisph_mean_error = 0;  // predicted compression at the loop's end
+  bool pcisph_failed = false;         // the loop ended at max_iterations above eta
 };
 
 struct TimeStepChoice {
@@ -104,7 +106,8 @@ class Simulation {
   void upload_params();
   void bind_fluid(gpu::Bindings& set) const;
   void record_clear_stats(gpu::Stream& s);
-  void record_dynamics(gpu::Stream& s);  // grid build, density, forces, stats
+  void record_dynamics(gpu::Stream& s, uint32_t flags = 0);  // grid build, density, forces, stats
+  void run_pcisph_loop(const gpu::Push& p);
   void read_stats();
   template <class R> std::vector<R> read_reals(const gpu::Buffer& b, uint32_t comps) const;
 
@@ -125,6 +128,13 @@ class Simulation {
 
   std::unique_ptr<gpu::Buffer> params_, acceleration_, density_, pressure_, stats_buf_, partials_;
   std::unique_ptr<gpu::Buffer> neighbour_count_, dummy_;
+  // PCISPH only (Solenthaler & Pajarola 2009)
+  static constexpr uint32_t kPcisphBatch = 4;  // iterations recorded per host check after the first batch
+  bool pcisph_ = false;
+  bool pressure_sort_stale_ = false;  // pressure is in the order before the last re-sort
+  std::unique_ptr<gpu::Buffer> predicted_position_, pressure_accel_, solver_state_;
+  gpu::PcisphState pcisph_state_{};
+  float pcisph_max_error_ = 0;
   std::unique_ptr<ParticleBuffers> fluid_, boundary_;
   std::unique_ptr<NeighbourGrid> grid_, boundary_grid_;
   std::unique_ptr<gpu::Bindings> fluid_set_, boundary_set_;

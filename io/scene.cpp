@@ -174,8 +174,8 @@ std::vector<Key> build_keys() {
   k.push_back(key("simulation", "solver", AT(s.simulation.solver),
                   {.allowed = {"wcsph", "pcisph"},
                    .description = "weakly compressible SPH (Becker & Teschner 2007) or predictive-corrective "
-                                  "incompressible SPH (Solenthaler & Pajarola 2009, settings in [pcisph]); "
-                                  "pcisph is not implemented yet and is refused by check and run"}));
+                                  "incompressible SPH (Solenthaler & Pajarola 2009, settings in [pcisph]; no acoustic time-step "
+                                  "limit, the pressure comes from its loop, not from the equation of state)"}));
   k.push_back(key("simulation", "kernel", AT(s.simulation.kernel),
                   {.allowed = {"cubic_spline", "wendland_c2", "muller2003"},
                    .description = "smoothing kernel: cubic spline (Monaghan 1992), Wendland C2 (Dehnen & Aly "
@@ -250,6 +250,11 @@ std::vector<Key> build_keys() {
   k.push_back(key("fluid", "jitter", AT(s.fluid.jitter),
                   {.unit = "spacings", .range = {0.0, 0.5, false, true},
                    .description = "random displacement of the initial lattice (seeded by simulation.seed)"}));
+  k.push_back(key("fluid", "hydrostatic_start", AT(s.fluid.hydrostatic_start),
+                  {.description = "start at hydrostatic density: each column of the initial lattice is "
+                                  "compressed along gravity to the equation of state's density at its depth "
+                                  "below the column's top, so still water starts at rest instead of dropping "
+                                  "and ringing (gravity along one axis only; false = the plain lattice)"}));
   // [[fluid.box]]
   k.push_back(key("fluid.box", "min", AT(s.fluid.boxes[i].min),
                   {.unit = "m", .required = true, .description = "lower corner; inside the domain"}));

@@ -12,7 +12,7 @@ layout(std430, binding = B_BOUNDARY_POSITION) readonly buffer BPos { real4 bound
 layout(std430, binding = B_BOUNDARY_CELL_START) readonly buffer BStart { uint boundary_cell_start[]; };
 layout(std430, binding = B_BOUNDARY_CELL_END) readonly buffer BEnd { uint boundary_cell_end[]; };
 layout(std430, binding = B_DENSITY) writeonly buffer Dens { real density[]; };
-layout(std430, binding = B_PRESSURE) writeonly buffer Pres { real pressure[]; };
+layout(std430, binding = B_PRESSURE) buffer Pres { real pressure[]; };
 layout(std430, binding = B_STATS) buffer StatsBuf { Stats stats; };
 
 void main() {
@@ -33,7 +33,12 @@ void main() {
     NEIGHBOUR_LOOP_BEGIN(xi.xyz, boundary_position, boundary_cell_start, boundary_cell_end)
       rho_b += kernel_w(sqrt(r2));
     NEIGHBOUR_LOOP_END
-    rho += P.rest_density * P.boundary_volume * rho_b;
+    // the wall stands in for fluid at the particle's own compression (mirrored from the fluid part,
+    // rho_f / (1 - V_b sum W_b)), bounded to [rho0, 1.01 rho0] (hydrostatic compression, not impacts) so it never weakens Akinci's wall;
+    // PCISPH keeps rho0, as its predicted density does
+    real wall = P.boundary_volume * rho_b;
+    real mirrored = SOLVER == SOLVER_WCSPH && wall < 0.75 ? clamp(rho / (1.0 - wall), P.rest_density, 1.01 * P.rest_density) : P.rest_density;
+    rho += mirrored * wall;
   }
   real p = pressure_of(rho);
   if (!finite(rho) || !finite(p)) {
@@ -41,5 +46,6 @@ void main() {
     atomicMin(stats.bad_id, id[i]);
   }
   density[i] = rho;
-  pressure[i] = p;
+  // PCISPH owns the pressure (its loop), except for the initial frame
+  if (SOLVER == SOLVER_WCSPH || (pc.flags & FLAG_EOS_PRESSURE) != 0u) pressure[i] = p;
 }

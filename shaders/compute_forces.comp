@@ -1,11 +1,12 @@
 #version 450
 // Acceleration of every fluid particle: gravity, the symmetric pressure force
 // -sum_j m (p_i/rho_i^2 + p_j/rho_j^2) grad W (Monaghan 1992), boundary particles with pressure
-// mirroring (Akinci et al. 2012, eq. 10, p_b = p_i), and the scene's viscosity:
+// mirroring (Akinci et al. 2012, eq. 10; p_b extrapolated hydrostatically), and the scene's viscosity:
 // laminar (Morris, Fox & Zhu 1997, eq. 8; walls no-slip), artificial (Monaghan 1992, Pi_ij),
 // or Muller et al. 2003 (viscosity-kernel Laplacian); surface tension as the cohesion term of
 // Becker & Teschner 2007 (eq. 7) with kappa = sigma / (rho0 h^3): a_i -= kappa sum_j V_j (x_i - x_j) W
-// (not calibrated against the Laplace pressure). Gather only, no atomics.
+// (not calibrated against the Laplace pressure). Gather only, no atomics. Under PCISPH the pressure
+// term is left to the PCISPH loop (pcisph_pressure_force).
 #include "shaders/glsl/common.glsl"
 #include "shaders/glsl/particles.glsl"
 
@@ -58,16 +59,21 @@ void main() {
     if (j != i) {
       real rlen = sqrt(r2);
       real rhoj = density[j];
-      a_p -= P.mass * (pi_rho2 + pressure[j] / (rhoj * rhoj)) * kernel_grad(r, rlen);
+      if (SOLVER == SOLVER_WCSPH) a_p -= P.mass * (pi_rho2 + pressure[j] / (rhoj * rhoj)) * kernel_grad(r, rlen);
       if (VISCOSITY != VISCOSITY_NONE) a_v += viscous(r, rlen, vi - velocity[j].xyz, P.mass, rhoi, rhoj);
       if (SURFACE_TENSION == 1u) a_v -= P.surface_tension * (P.mass / rhoj) * kernel_w(rlen) * r;
     }
   NEIGHBOUR_LOOP_END
   if (BOUNDARY == BOUNDARY_PARTICLES && P.boundary_count > 0u) {
+    // psi = rho0 V_b; the mirrored pressure is p_i extrapolated hydrostatically,
+    // p_b = p_i + rho_i g . (x_b - x_i) (Adami, Hu & Adams 2012, eq. 27, static wall), so a particle
+    // beside a wall keeps its full vertical support
     real psi = P.rest_density * P.boundary_volume;
     NEIGHBOUR_LOOP_BEGIN(xi.xyz, boundary_position, boundary_cell_start, boundary_cell_end)
       real rlen = sqrt(r2);
-      a_p -= psi * (2.0 * pi_rho2) * kernel_grad(r, rlen);
+      real pb = pressure[i] - rhoi * dot(P.gravity.xyz, r);
+      if (CLAMP_PRESSURE == 1u) pb = max(pb, 0.0);
+      if (SOLVER == SOLVER_WCSPH) a_p -= psi * (pi_rho2 + pb / (rhoi * rhoi)) * kernel_grad(r, rlen);
       if (VISCOSITY == VISCOSITY_LAMINAR || VISCOSITY == VISCOSITY_MULLER2003)
         a_v += viscous(r, rlen, vi, psi, rhoi, P.rest_density);
     NEIGHBOUR_LOOP_END

@@ -1,5 +1,6 @@
 // engine/simulation (WCSPH passes): GPU density, pressure and forces against a brute-force
 // double-precision CPU oracle; kernel normalisation; conservation.
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -57,7 +58,7 @@ Oracle oracle(const Model& m, const std::vector<Vec3>& x, const std::vector<Vec3
   const Scene& s = m.scene;
   const Kernel k = s.simulation.kernel;
   const auto& kc = m.kernel;
-  const double H = m.support, h = H / 2, rho0 = s.fluid.rest_density, psi = rho0 * m.boundary_volume;
+  const double H = m.support, h = H / 2, rho0 = s.fluid.rest_density;
   const size_t n = x.size();
   Oracle o;
   o.rho.assign(n, 0);
@@ -67,7 +68,11 @@ Oracle oracle(const Model& m, const std::vector<Vec3>& x, const std::vector<Vec3
   Vec3 r;
   for (size_t i = 0; i < n; ++i) {
     for (size_t j = 0; j < n; ++j) o.rho[i] += m.mass * kernel_w(k, kc, dist(x[i], x[j], &r));
-    for (const auto& b : xb) o.rho[i] += psi * kernel_w(k, kc, dist(x[i], b, &r));
+    // walls: fluid mirrored at the particle's own compression, within [rho0, 1.01 rho0]
+    double wall = 0;
+    for (const auto& b : xb) wall += m.boundary_volume * kernel_w(k, kc, dist(x[i], b, &r));
+    double mirrored = s.simulation.solver == Solver::wcsph && wall < 0.75 ? std::clamp(o.rho[i] / (1 - wall), rho0, 1.01 * rho0) : rho0;
+    o.rho[i] += mirrored * wall;
     double pr = s.fluid.eos == Eos::tait ? m.eos_stiffness * (std::pow(o.rho[i] / rho0, 7) - 1)
                                          : m.eos_stiffness * (o.rho[i] - rho0);
     o.p[i] = m.clamp_pressure ? std::max(pr, 0.0) : pr;
@@ -124,7 +129,12 @@ Oracle oracle(const Model& m, const std::vector<Vec3>& x, const std::vector<Vec3
       double len = dist(x[i], b, &r);
       if (len >= H) continue;
       Vec3 g = grad(r, len);
-      double c = -psi * 2 * o.p[i] / (o.rho[i] * o.rho[i]);
+      // mirrored pressure extrapolated hydrostatically: p_b = p_i + rho_i g . (x_b - x_i)
+      const double psi = rho0 * m.boundary_volume;
+      const Vec3& gv = s.simulation.gravity;
+      double pb = o.p[i] - o.rho[i] * (gv[0] * r[0] + gv[1] * r[1] + gv[2] * r[2]);
+      if (m.clamp_pressure) pb = std::max(pb, 0.0);
+      double c = -psi * (o.p[i] + pb) / (o.rho[i] * o.rho[i]);
       add({c * g[0], c * g[1], c * g[2]});
       if (s.fluid.viscosity_model != ViscosityModel::artificial) add(visc(r, len, v[i], psi, rho0));
     }

@@ -25,6 +25,7 @@ VKSPH_CONST SPEC_BOUNDARY = 5;        // BOUNDARY_*
 VKSPH_CONST SPEC_PERIODIC = 6;        // bit a set: axis a is periodic
 VKSPH_CONST SPEC_CLAMP_PRESSURE = 7;  // 1: p = max(p, 0) (free surfaces), 0: keep negative pressure
 VKSPH_CONST SPEC_SURFACE_TENSION = 8; // 1: cohesion term (Becker & Teschner 2007)
+VKSPH_CONST SPEC_SOLVER = 9;          // SOLVER_*
 
 VKSPH_CONST KERNEL_CUBIC_SPLINE = 0;
 VKSPH_CONST KERNEL_WENDLAND_C2 = 1;
@@ -37,6 +38,11 @@ VKSPH_CONST VISCOSITY_ARTIFICIAL = 2;
 VKSPH_CONST VISCOSITY_MULLER2003 = 3;
 VKSPH_CONST BOUNDARY_PARTICLES = 0;
 VKSPH_CONST BOUNDARY_REFLECT = 1;
+VKSPH_CONST SOLVER_WCSPH = 0;
+VKSPH_CONST SOLVER_PCISPH = 1;        // Solenthaler & Pajarola 2009
+
+// Push.flags bits.
+VKSPH_CONST FLAG_EOS_PRESSURE = 1u;   // compute_density writes the EOS pressure under PCISPH too (frame 0)
 
 // Sentinels.
 VKSPH_CONST KEY_OUTSIDE = 0xFFFFFFFFu;  // cell key of a particle outside the grid (sorts last)
@@ -47,9 +53,10 @@ VKSPH_CONST NO_PARTICLE = 0xFFFFFFFFu;  // "no particle" in the guard
 VKSPH_CONST BAD_DENSITY = 1u;       // compute_density
 VKSPH_CONST BAD_FORCES = 2u;        // compute_forces
 VKSPH_CONST BAD_INTEGRATE = 4u;     // integrate
+VKSPH_CONST BAD_PCISPH = 8u;        // pcisph_correct_pressure / pcisph_pressure_force
 
 // Descriptor bindings (one set, one pipeline layout for every pass).
-VKSPH_CONST BINDING_COUNT = 26;
+VKSPH_CONST BINDING_COUNT = 29;
 VKSPH_CONST B_PARAMS = 0;            // SimParams
 VKSPH_CONST B_POSITION = 1;          // real4, w = 1 active / 0 lost
 VKSPH_CONST B_VELOCITY = 2;          // real4
@@ -76,6 +83,9 @@ VKSPH_CONST B_EXTRA0 = 22;           // solver-specific (PCISPH)
 VKSPH_CONST B_EXTRA1 = 23;
 VKSPH_CONST B_CELL_COUNT = 24;       // counting sort: particles per cell, scanned to offsets
 VKSPH_CONST B_CELL_RANK = 25;        // counting sort: slot of each particle inside its cell
+VKSPH_CONST B_PREDICTED_POSITION = 26; // PCISPH: real4 x* = x + dt v*, w = active
+VKSPH_CONST B_PRESSURE_ACCEL = 27;   // PCISPH: real4 pressure acceleration (after integrate: the total)
+VKSPH_CONST B_SOLVER_STATE = 28;     // PCISPH: PcisphState
 
 // Push constants, shared by every pipeline (32 bytes; Vulkan guarantees 128).
 struct Push {
@@ -120,6 +130,15 @@ struct StatsPartial {
   uint active_count;
 };
 
+// The PCISPH loop's state on the device: the exit test runs on the GPU, so iterations recorded
+// past convergence return at once; the host reads it between batches of iterations.
+struct PcisphState {
+  uint iterations;           // iterations done this step
+  uint converged;            // 1: error <= eta after min_iterations, or max_iterations reached
+  uint max_error_bits;       // max predicted compression of the last iteration (float bits)
+  float mean_error;          // mean predicted compression of the last iteration
+};
+
 // Scene constants of a run (the model), std430. REAL / REAL4 are float/Float4 or double/Double4.
 #define VKSPH_SIM_PARAMS_FIELDS(REAL, REAL4)                                                     \
   REAL4 domain_min;     /* fluid domain [m] */                                                   \
@@ -141,14 +160,18 @@ struct StatsPartial {
   REAL boundary_volume; /* Akinci 2012 volume of a wall particle on the fluid lattice [m^d] */   \
   REAL wall_thickness;  /* wall_layers * spacing: beyond it a particle has left the domain [m] */ \
   REAL surface_tension; /* cohesion coefficient kappa (Becker & Teschner 2007, eq. 7) */           \
+  REAL pcisph_delta;    /* PCISPH delta * dt^2 (Solenthaler & Pajarola 2009, eq. 8), prototype */ \
+  REAL pcisph_eta;      /* PCISPH max_density_error, fraction of rho0 */                         \
   uint grid_dim_x;                                                                               \
   uint grid_dim_y;                                                                               \
   uint grid_dim_z;                                                                               \
   uint cell_count;                                                                               \
   uint fluid_count;                                                                              \
   uint boundary_count;                                                                           \
-  uint pad0;                                                                                     \
-  uint pad1;
+  uint pcisph_min_iterations;                                                                    \
+  uint pcisph_max_iterations;                                                                    \
+  uint pcisph_error_mean;  /* 1: the exit test uses the mean compression, 0: the max */          \
+  uint pad0;
 
 #ifdef __cplusplus
 struct SimParamsF { VKSPH_SIM_PARAMS_FIELDS(float, Float4) };

@@ -1,0 +1,298 @@
+// engine/simulation (PCISPH, Solenthaler & Pajarola 2009): the predictive-corrective loop against a
+// brute-force double-precision CPU oracle, the device-side exit test, repeatability, and the plan
+// (PCISPH buffers and passes only when the scene asks for PCISPH).
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include "engine/kernels.h"
+#include "engine/simulation.h"
+#include "tests/support/gpu_test.h"
+
+using namespace vksph;
+using vksph::test::GpuTest;
+
+namespace {
+
+const io::PointArray& arr(const io::Frame& f, const std::string& n) {
+  for (const auto& a : f.arrays)
+    if (a.name == n) return a;
+  throw std::runtime_error("no array " + n);
+}
+
+Scene pcisph_scene(int dim, Kernel k, Precision prec, int iterations) {
+  Scene s;
+  s.source = "pcisph oracle";
+  s.simulation.dimension = dim;
+  s.simulation.solver = Solver::pcisph;
+  s.simulation.kernel = k;
+  s.simulation.precision = prec;
+  s.simulation.gravity = {0.3, -9.81, dim == 3 ? 0.1 : 0.0};
+  s.fluid.spacing = 0.05;
+  s.fluid.support = 2.0;
+  s.fluid.speed_of_sound = 20;
+  s.fluid.viscosity_model = ViscosityModel::laminar;
+  s.fluid.viscosity = 1e-2;
+  s.pcisph.min_iterations = iterations;
+  s.pcisph.max_iterations = iterations;
+  s.pcisph.max_density_error = 1e-9;  // never converged early: exactly `iterations` iterations
+  s.time_step.mode = TimeStepMode::fixed;
+  s.time_step.dt = 2e-3;
+  s.domain.min = {-0.2, -0.1, dim == 3 ? -0.3 : 0.0};
+  s.domain.max = {0.3, 0.35, dim == 3 ? 0.05 : 0.0};
+  FluidBox b;
+  b.min = s.domain.min;
+  b.max = s.domain.max;
+  s.fluid.boxes.push_back(b);
+  return s;
+}
+
+double dist(const Vec3& x, const Vec3& y, Vec3* r) {
+  for (int c = 0; c < 3; ++c) (*r)[c] = x[c] - y[c];
+  return std::sqrt((*r)[0] * (*r)[0] + (*r)[1] * (*r)[1] + (*r)[2] * (*r)[2]);
+}
+
+struct PcisphOracle {
+  std::vector<double> p;         // pressure after the last iteration
+  std::vector<Vec3> x, v;        // state after the step
+  std::vector<double> scale;     // sum of |acceleration terms| per particle, the error scale
+  double delta = 0;
+};
+
+// Alg. 1 of Solenthaler & Pajarola 2009 as DESIGN.md §2 states it, written out plainly.
+PcisphOracle oracle(const Model& m, const std::vector<Vec3>& x, const std::vector<Vec3>& v,
+                    const std::vector<Vec3>& xb, double dt, int iterations) {
+  const Scene& s = m.scene;
+  const Kernel k = s.simulation.kernel;
+  const auto& kc = m.kernel;
+  const double H = m.support, h = H / 2, rho0 = s.fluid.rest_density, Vb = m.boundary_volume;
+  const Vec3 g = s.simulation.gravity;
+  const size_t n = x.size();
+  auto grad = [&](const Vec3& rr, double len) {
+    Vec3 out{0, 0, 0};
+    if (len > 0)
+      for (int c = 0; c < 3; ++c) out[c] = kernel_dw(k, kc, len) / len * rr[c];
+    return out;
+  };
+  Vec3 r;
+  // density at t (Akinci walls with rho0) and the non-pressure acceleration (gravity, laminar viscosity)
+  std::vector<double> rho(n, 0);
+  for (size_t i = 0; i < n; ++i) {
+    for (size_t j = 0; j < n; ++j) rho[i] += m.mass * kernel_w(k, kc, dist(x[i], x[j], &r));
+    for (const auto& b : xb) rho[i] += rho0 * Vb * kernel_w(k, kc, dist(x[i], b, &r));
+  }
+  PcisphOracle o;
+  o.scale.assign(n, 9.81);
+  std::vector<Vec3> a_np(n, g);
+  auto laminar = [&](size_t i, const Vec3& rr, double len, const Vec3& vij, double mj, double rhoj) {
+    double c = mj * s.fluid.viscosity * (rho[i] + rhoj) / (rho[i] * rhoj) * len * kernel_dw(k, kc, len) /
+               (len * len + 0.01 * h * h);
+    for (int q = 0; q < 3; ++q) a_np[i][q] += c * vij[q], o.scale[i] += std::abs(c * vij[q]);
+  };
+  for (size_t i = 0; i < n; ++i) {
+    for (size_t j = 0; j < n; ++j) {
+      double len = dist(x[i], x[j], &r);
+      if (j != i && len < H) laminar(i, r, len, {v[i][0] - v[j][0], v[i][1] - v[j][1], v[i][2] - v[j][2]}, m.mass, rho[j]);
+    }
+    for (const auto& b : xb) {
+      double len = dist(x[i], b, &r);
+      if (len < H) laminar(i, r, len, v[i], rho0 * Vb, rho0);
+    }
+    if (m.dimension == 2) a_np[i][2] = 0;
+  }
+  o.delta = m.pcisph_delta / (dt * dt);
+  o.p.assign(n, 0);
+  std::vector<Vec3> a_p(n, Vec3{0, 0, 0}), xs(n);
+  std::vector<double> rs(n);
+  for (int it = 0; it < iterations; ++it) {
+    for (size_t i = 0; i < n; ++i)
+      for (int c = 0; c < 3; ++c) xs[i][c] = x[i][c] + dt * (v[i][c] + dt * (a_np[i][c] + a_p[i][c]));
+    for (size_t i = 0; i < n; ++i) {
+      rs[i] = 0;
+      for (size_t j = 0; j < n; ++j) rs[i] += m.mass * kernel_w(k, kc, dist(xs[i], xs[j], &r));
+      for (const auto& b : xb) rs[i] += rho0 * Vb * kernel_w(k, kc, dist(xs[i], b, &r));
+      o.p[i] = std::max(o.p[i] + o.delta * (rs[i] - rho0), 0.0);
+    }
+    for (size_t i = 0; i < n; ++i) {
+      a_p[i] = {0, 0, 0};
+      for (size_t j = 0; j < n; ++j) {
+        double len = dist(x[i], x[j], &r);
+        if (j == i || len >= H) continue;
+        Vec3 gw = grad(r, len);
+        double c = -m.mass * (o.p[i] / (rs[i] * rs[i]) + o.p[j] / (rs[j] * rs[j]));
+        for (int q = 0; q < 3; ++q) a_p[i][q] += c * gw[q];
+      }
+      for (const auto& b : xb) {
+        double len = dist(x[i], b, &r);
+        if (len >= H) continue;
+        Vec3 gw = grad(r, len);
+        double pb = std::max(o.p[i] - rs[i] * (g[0] * r[0] + g[1] * r[1] + g[2] * r[2]), 0.0);
+        double c = -rho0 * Vb * (o.p[i] + pb) / (rs[i] * rs[i]);
+        for (int q = 0; q < 3; ++q) a_p[i][q] += c * gw[q];
+      }
+      if (m.dimension == 2) a_p[i][2] = 0;
+    }
+  }
+  o.x = x;
+  o.v = v;
+  for (size_t i = 0; i < n; ++i) {
+    for (int c = 0; c < 3; ++c) {
+      o.v[i][c] = v[i][c] + dt * (a_np[i][c] + a_p[i][c]);
+      o.x[i][c] = x[i][c] + dt * o.v[i][c];
+      o.scale[i] += std::abs(a_p[i][c]);
+    }
+  }
+  return o;
+}
+
+ParticleSet compressed_cloud(const Model& m, uint32_t seed, double squeeze = 0.97, double jitter = 0.2) {
+  const int dim = m.dimension;
+  ParticleSet ps = make_fluid(m);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  Vec3 c{0.05, 0.125, dim == 3 ? -0.125 : 0.0};
+  for (auto& p : ps.position)
+    for (int a = 0; a < dim; ++a) p[a] = c[a] + squeeze * (p[a] - c[a]) + jitter * m.spacing * u(rng);
+  for (auto& v : ps.velocity)
+    for (int a = 0; a < dim; ++a) v[a] = 0.5 * u(rng);
+  return ps;
+}
+
+}  // namespace
+
+class PcisphLoop : public GpuTest, public ::testing::WithParamInterface<std::tuple<int, Kernel, Precision, int>> {};
+
+TEST_P(PcisphLoop, IterationsMatchBruteForce) {
+  auto [dim, kernel, prec, iterations] = GetParam();
+  Scene s = pcisph_scene(dim, kernel, prec, iterations);
+  Model m = make_model(s);
+  ASSERT_GT(m.pcisph_delta, 0);
+  ParticleSet ps = compressed_cloud(m, 7 * dim + int(kernel));
+  Simulation sim(ctx(), m, false, &ps);
+  sim.initialize();
+  std::vector<Vec3> xb;
+  io::Frame bf = sim.boundary_frame();
+  for (size_t i = 0; i < bf.count(); ++i) xb.push_back({bf.points[3 * i], bf.points[3 * i + 1], bf.points[3 * i + 2]});
+  ASSERT_GT(xb.size(), 0u);
+  const double dt = s.time_step.dt;
+  sim.step(dt);
+  EXPECT_EQ(sim.stats().iterations, iterations);
+  EXPECT_TRUE(sim.stats().pcisph_failed) << "eta 1e-9 cannot be met";
+  PcisphOracle o = oracle(m, ps.position, ps.velocity, xb, dt, iterations);
+  io::Frame f = sim.frame(1);
+  const auto& p = arr(f, "pressure").real;
+  const auto& vel = arr(f, "velocity").real;
+  const double pmax = *std::max_element(o.p.begin(), o.p.end());
+  ASSERT_GT(pmax, 0) << "the compressed cloud must build pressure, or the test checks nothing";
+  const double tol = prec == Precision::float64 ? 1e-10 : 3e-5 * iterations;
+  double worst_p = 0, worst_v = 0, worst_x = 0;
+  for (size_t i = 0; i < ps.size(); ++i) {
+    worst_p = std::max(worst_p, std::abs(p[i] - o.p[i]) / pmax);
+    for (int a = 0; a < 3; ++a) {
+      worst_v = std::max(worst_v, std::abs(vel[3 * i + a] - o.v[i][a]) / (dt * o.scale[i]));
+      worst_x = std::max(worst_x, std::abs(f.points[3 * i + a] - o.x[i][a]) / (dt * dt * o.scale[i] + 1e-7));
+    }
+  }
+  EXPECT_LT(worst_p, tol) << "pressure after " << iterations << " iterations";
+  EXPECT_LT(worst_v, 5 * tol) << "velocity";
+  EXPECT_LT(worst_x, 50 * tol) << "position";
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, PcisphLoop,
+                         ::testing::Combine(::testing::Values(2, 3),
+                                            ::testing::Values(Kernel::cubic_spline, Kernel::wendland_c2),
+                                            ::testing::Values(Precision::float32, Precision::float64),
+                                            ::testing::Values(1, 3)));
+
+// The exit test on the device: at least min_iterations, stops once the error is below eta, and
+// stops at max_iterations (flagged) when eta cannot be reached.
+TEST_F(GpuTest, PcisphLoopStopsAtEtaOrAtTheIterationCap) {
+  Scene s = pcisph_scene(2, Kernel::cubic_spline, Precision::float32, 1);
+  s.pcisph.min_iterations = 2;
+  s.pcisph.max_iterations = 40;
+  s.pcisph.max_density_error = 0.5;  // met at once
+  {
+    Model m = make_model(s);
+    ParticleSet ps = compressed_cloud(m, 1);
+    Simulation sim(ctx(), m, false, &ps);
+    sim.initialize();
+    sim.step(2e-3);
+    EXPECT_EQ(sim.stats().iterations, 2) << "min_iterations";
+    EXPECT_FALSE(sim.stats().pcisph_failed);
+  }
+  s.pcisph.max_density_error = 0.005;
+  {
+    Model m = make_model(s);
+    ParticleSet ps = compressed_cloud(m, 1, 0.995, 0.02);
+    Simulation sim(ctx(), m, false, &ps);
+    sim.initialize();
+    sim.step(2e-3);
+    int it = sim.stats().iterations;
+    EXPECT_GT(it, 2);
+    EXPECT_LT(it, 40);
+    EXPECT_LE(sim.stats().pcisph_max_error, 0.005);
+    EXPECT_FALSE(sim.stats().pcisph_failed);
+  }
+  s.pcisph.max_density_error = 1e-7;
+  s.pcisph.max_iterations = 9;  // not a multiple of the batch size
+  {
+    Model m = make_model(s);
+    ParticleSet ps = compressed_cloud(m, 1);
+    Simulation sim(ctx(), m, false, &ps);
+    sim.initialize();
+    sim.step(2e-3);
+    EXPECT_EQ(sim.stats().iterations, 9);
+    EXPECT_TRUE(sim.stats().pcisph_failed);
+    EXPECT_GT(sim.stats().pcisph_max_error, 1e-7);
+  }
+}
+
+TEST_F(GpuTest, PcisphRunsAreBitwiseRepeatableInBothPrecisions) {
+  for (Precision prec : {Precision::float32, Precision::float64}) {
+    Scene s = pcisph_scene(2, Kernel::cubic_spline, prec, 1);
+    s.pcisph.min_iterations = 3;
+    s.pcisph.max_iterations = 50;
+    s.pcisph.max_density_error = 0.01;
+    s.time_step.mode = TimeStepMode::adaptive;
+    s.time_step.dt = 2e-3;
+    Model m = make_model(s);
+    auto run = [&] {
+      ParticleSet ps = compressed_cloud(m, 5);
+      Simulation sim(ctx(), m, false, &ps);
+      sim.initialize();
+      for (int k = 0; k < 20; ++k) sim.step(sim.next_dt().dt);
+      return sim.frame(0);
+    };
+    io::Frame a = run(), b = run();
+    ASSERT_EQ(a.points.size(), b.points.size());
+    EXPECT_EQ(0, std::memcmp(a.points.data(), b.points.data(), a.points.size() * sizeof(double)));
+    for (size_t k = 0; k < a.arrays.size(); ++k)
+      EXPECT_EQ(a.arrays[k].real, b.arrays[k].real) << a.arrays[k].name;
+  }
+}
+
+TEST(PcisphPlan, BuffersAndPassesExistOnlyForPcisph) {
+  Scene s = pcisph_scene(3, Kernel::cubic_spline, Precision::float32, 3);
+  auto has = [](const Plan& p, const std::string& name) {
+    for (const auto& b : p.buffers)
+      if (b.name == name) return true;
+    return false;
+  };
+  auto passes = [](const Plan& p) {
+    std::string all;
+    for (const auto& x : p.step_passes) all += x + " ";
+    return all;
+  };
+  Plan pc = make_plan(make_model(s), 1000, 100, 64);
+  EXPECT_TRUE(has(pc, "predicted_position"));
+  EXPECT_TRUE(has(pc, "pressure_accel"));
+  EXPECT_NE(passes(pc).find("pcisph_correct_pressure"), std::string::npos);
+  s.simulation.solver = Solver::wcsph;
+  Plan wc = make_plan(make_model(s), 1000, 100, 64);
+  EXPECT_FALSE(has(wc, "predicted_position"));
+  EXPECT_FALSE(has(wc, "pressure_accel"));
+  EXPECT_EQ(passes(wc).find("pcisph"), std::string::npos);
+  EXPECT_NEAR(pc.fluid_bytes_per_particle() - wc.fluid_bytes_per_particle(), 32.0, 1e-9) << "two real4 per particle";
+  EXPECT_LE(pc.fluid_bytes_per_particle(), 192.0) << "issue #10 memory target for PCISPH float32";
+}
