@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <random>
 
 #include "engine/kernels.h"
@@ -295,4 +296,23 @@ TEST(PcisphPlan, BuffersAndPassesExistOnlyForPcisph) {
   EXPECT_EQ(passes(wc).find("pcisph"), std::string::npos);
   EXPECT_NEAR(pc.fluid_bytes_per_particle() - wc.fluid_bytes_per_particle(), 32.0, 1e-9) << "two real4 per particle";
   EXPECT_LE(pc.fluid_bytes_per_particle(), 192.0) << "issue #10 memory target for PCISPH float32";
+}
+
+// The guard: a loop that keeps ending above eta warns once, then stops the run after
+// pcisph.max_failed_steps consecutive steps with exit 1, keeping the frames written so far.
+TEST(PcisphCli, PersistentFailureToConvergeStopsTheRunCleanly) {
+  const std::string dir = vksph::test::temp_dir("pcisph_guard");
+  auto r = vksph::test::run_cli("run " + vksph::test::source_path("tests/scenes/tiny_2d.toml") + " -o " + dir +
+                                " --set simulation.solver=pcisph --set pcisph.max_density_error=1e-7"
+                                " --set pcisph.min_iterations=1 --set pcisph.max_iterations=2"
+                                " --set pcisph.max_failed_steps=30 --set simulation.end_time=1.0");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("pcisph.max_failed_steps"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("at step 30"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("particle "), std::string::npos) << r.output;
+  size_t warn = r.output.find("warned once");
+  ASSERT_NE(warn, std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("warned once", warn + 1), std::string::npos) << "warned twice";
+  EXPECT_TRUE(std::filesystem::exists(dir + "/particles/frame_000000.vtu"));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/particles.pvd"));
 }

@@ -33,4 +33,17 @@ TEST(Validation, DamBreak2dFrontAgainstMartinMoyce) {
     err[k++] = front.rms_error;
   }
   EXPECT_NEAR(err[0], err[1], 0.01) << "float32 and float64 fronts within 1 %";
+
+  // PCISPH (issue #5): within 15 % of the experiment and within a few per cent of WCSPH
+  RunOptions o;
+  o.scene = io::load_scene_file(source_path("scenes/dam_break_2d.toml"), {"simulation.solver=\"pcisph\""});
+  o.out_dir = temp_dir("validation_dam_break_pcisph");
+  RunResult r = run_simulation(o);
+  ASSERT_EQ(r.exit_code, 0) << r.message;
+  auto front = cases::dam_break_front(o.out_dir, 0.146, 0.0, 9.81, ref);
+  std::printf("pcisph RMS error in T: %.2f %%, %llu steps, %.2f iterations/step, %.1f s wall\n",
+              100 * front.rms_error, (unsigned long long)r.steps, r.mean_iterations, r.wall_s);
+  EXPECT_LT(front.rms_error, 0.15);
+  EXPECT_NEAR(front.rms_error, err[0], 0.03) << "PCISPH and WCSPH fronts within 3 %";
+  EXPECT_LT(r.steps, 6888u / 2) << "PCISPH takes larger steps than WCSPH's acoustic limit";
 }
