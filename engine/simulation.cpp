@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 
 namespace vksph {
@@ -143,6 +144,7 @@ Simulation::Simulation(gpu::Context& ctx, const Model& model, bool timing, const
                {gpu::SPEC_SURFACE_TENSION, s.fluid.surface_tension > 0 ? 1u : 0u},
                {gpu::SPEC_SOLVER, s.simulation.solver == Solver::pcisph ? gpu::SOLVER_PCISPH : gpu::SOLVER_WCSPH}};
   pcisph_ = s.simulation.solver == Solver::pcisph;
+  if (const char* b = std::getenv("VKSPH_PCISPH_BATCH")) pcisph_batch_ = uint32_t(std::max(1, std::atoi(b)));
 
   if (!given) {
     // Refuse a scene that cannot fit before building its particles on the host.
@@ -428,7 +430,7 @@ void Simulation::run_pcisph_loop(const gpu::Push& p) {
     solver_state_->download(&pcisph_state_, sizeof pcisph_state_);
     stream_->begin();
     if (pcisph_state_.converged || recorded >= max_it) break;
-    batch = kPcisphBatch;
+    batch = pcisph_batch_;
   }
   std::memcpy(&pcisph_max_error_, &pcisph_state_.max_error_bits, 4);
 }

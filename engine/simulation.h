@@ -129,7 +129,7 @@ class Simulation {
   std::unique_ptr<gpu::Buffer> params_, acceleration_, density_, pressure_, stats_buf_, partials_;
   std::unique_ptr<gpu::Buffer> neighbour_count_, dummy_;
   // PCISPH only (Solenthaler & Pajarola 2009)
-  static constexpr uint32_t kPcisphBatch = 4;  // iterations recorded per host check after the first batch
+  uint32_t pcisph_batch_ = 4;  // iterations recorded per host check after the first batch (VKSPH_PCISPH_BATCH)
   bool pcisph_ = false;
   bool pressure_sort_stale_ = false;  // pressure is in the order before the last re-sort
   std::unique_ptr<gpu::Buffer> predicted_position_, pressure_accel_, solver_state_;

@@ -97,9 +97,10 @@ TEST(Cli, DefaultRunWithoutAScene) {
   std::ifstream log(dir + "/log.csv");
   std::string header;
   std::getline(log, header);
-  EXPECT_EQ(header,
-            "t,dt,dt_limit,steps,max_speed,density_error_max,density_error_mean,iterations,kinetic_energy,"
-            "potential_energy,lost_particles,wall_s");
+  // the contract columns (DESIGN.md §3.2) first, in order; extensions after them
+  EXPECT_EQ(header.rfind("t,dt,dt_limit,steps,max_speed,density_error_max,density_error_mean,iterations,"
+                         "kinetic_energy,potential_energy,lost_particles,wall_s,", 0), 0u) << header;
+  EXPECT_NE(header.find(",solver_density_error,mean_iterations"), std::string::npos) << header;
   EXPECT_NE(r.output.find("particles.pvd"), std::string::npos) << "says where the series is: " << r.output;
   EXPECT_TRUE(fs::exists(dir + "/checkpoint"));
 }
