@@ -63,7 +63,7 @@ def child(args):
         scene = json.load(f)
     cfg = scene["Configuration"]
     # The fluid block is a 1 m cube on a lattice of spacing 2 r: about (1 / 2r)^3 particles.
-    cfg["particleRadius"] = 0.5 / round(args.particles ** (1.0 / 3.0))
+    cfg["particleRadius"] = 0.4999 / round(args.particles ** (1.0 / 3.0))
     cfg["simulationMethod"] = METHODS[args.method]
     dt_max = cfg.get("cflMaxTimeStepSize", 0.005)
     scene["RigidBodies"][0]["geometryFile"] = os.path.join(data, "models", "UnitBox.obj")
@@ -141,9 +141,9 @@ def run_vksph(n, solver, args):
     with open(out) as f:
         j = json.load(f)
     os.unlink(out)
-    r = j["steps"][0]
-    r["device"] = j["device"]["name"]
-    return r
+    for r in j["steps"]:
+        r["device"] = j["device"]["name"]
+    return j["steps"]
 
 
 def main():
@@ -174,27 +174,30 @@ def main():
     py = ensure_venv(args.venv)
     peers = {m: run_peer(py, m, args) for m in methods}
     n = next((p["fluid_particles"] for p in peers.values() if p), args.particles)
-    ours = {"wcsph": run_vksph(n, "wcsph", args), "pcisph": run_vksph(n, "pcisph", args)}
+    ours = run_vksph(n, "wcsph", args) or []
+    ours += run_vksph(n, "pcisph", args) or []
 
-    print(f"{'who':<28} {'fluid':>9} {'ms/step':>10} {'upd/s':>10} {'sim_s/s':>9}")
+    print(f"{'who':<30} {'fluid':>9} {'ms/step':>10} {'upd/s':>10} {'sim_s/s':>9}")
     for m, p in peers.items():
         if p:
-            print(f"{'SPlisHSPlasH 2.19 ' + m:<28} {p['fluid_particles']:>9} {p['ms_per_step']:>10.1f} "
+            print(f"{'SPlisHSPlasH 2.19 ' + m:<30} {p['fluid_particles']:>9} {p['ms_per_step']:>10.1f} "
                   f"{p['particle_updates_per_s']:>10.3g} {p['simulated_s_per_wall_s']:>9.3g}")
-    for s, r in ours.items():
-        if r and r["status"] == "ok":
-            print(f"{'vksph ' + s + ' (' + r['grid_sort'] + ')':<28} {r['fluid_particles']:>9} "
-                  f"{r['ms_per_step']:>10.1f} {r['particle_updates_per_s']:>10.3g} {r['simulated_s_per_wall_s']:>9.3g}")
-        elif r:
-            print(f"{'vksph ' + s:<28} {r['status']}")
+    for r in ours:
+        who = f"vksph {r['solver']} ({r['grid_sort']})"
+        if r["status"] == "ok":
+            print(f"{who:<30} {r['fluid_particles']:>9} {r['ms_per_step']:>10.1f} "
+                  f"{r['particle_updates_per_s']:>10.3g} {r['simulated_s_per_wall_s']:>9.3g}")
+        else:
+            print(f"{who:<30} {r['status']}")
+    # vksph WCSPH against the peer's WCSPH, vksph PCISPH against the peer's DFSPH (its iterative solver).
     ratios = {}
-    for s, peer in (("wcsph", "wcsph"), ("pcisph", "dfsph"), ("wcsph", "dfsph")):
-        r, p = ours.get(s), peers.get(peer)
-        if r and r["status"] == "ok" and p:
-            key = f"vksph_{s}/splishsplash_{peer}"
-            if key not in ratios:
+    for solver, peer in (("wcsph", "wcsph"), ("pcisph", "dfsph"), ("pcisph", "pcisph")):
+        p = peers.get(peer)
+        for r in ours:
+            if r["solver"] == solver and r["status"] == "ok" and p:
+                key = f"vksph_{solver}_{r['grid_sort']}/splishsplash_{peer}"
                 ratios[key] = r["particle_updates_per_s"] / p["particle_updates_per_s"]
-                print(f"ratio {key} (particle-updates/s): {ratios[key]:.3g}")
+                print(f"ratio {key} (fluid particle-updates/s): {ratios[key]:.3g}")
     if args.json:
         with open(args.json, "w") as f:
             json.dump({"splishsplash": peers, "vksph": ours, "ratios": ratios, "threads": args.threads}, f, indent=2)
