@@ -141,7 +141,7 @@ StepBenchResult bench_steps(gpu::Context& ctx, const Scene& scene_in, const Step
     say("warm-up: " + std::to_string(opt.warmup) + " steps");
     for (int i = 0; i < opt.warmup; ++i) one_step(false, nullptr, nullptr, nullptr);
     std::vector<double> wall, cpu;
-    double sim_time = 0;
+    double sim_time = 0, iterations = 0;
     say("measuring " + std::to_string(opt.steps) + " steps");
     for (int i = 0; i < opt.steps; ++i) {
       double w, c, dt;
@@ -150,6 +150,7 @@ StepBenchResult bench_steps(gpu::Context& ctx, const Scene& scene_in, const Step
       wall.push_back(w);
       cpu.push_back(c);
       sim_time += dt;
+      iterations += sim.stats().iterations;
     }
     r.steps = static_cast<int>(wall.size());
     if (!wall.empty()) {
@@ -161,6 +162,7 @@ StepBenchResult bench_steps(gpu::Context& ctx, const Scene& scene_in, const Step
       double wall_s = std::accumulate(wall.begin(), wall.end(), 0.0) * 1e-3;
       r.sim_s_per_wall_s = wall_s > 0 ? sim_time / wall_s : 0;
       r.mean_dt = sim_time / wall.size();
+      r.mean_iterations = iterations / wall.size();
     }
 
     say("timing passes: " + std::to_string(opt.timed_steps) + " steps with GPU timestamps");

@@ -40,6 +40,7 @@ struct StepBenchResult {
   double updates_per_s = 0;        // fluid particles x steps / s (median step)
   double sim_s_per_wall_s = 0;     // simulated seconds per wall second over the measured steps
   double mean_dt = 0;
+  double mean_iterations = 0;      // solver iterations per measured step (PCISPH; 0 for WCSPH)
   std::map<std::string, double> pass_ms;  // GPU ms per step for each pass (timed steps)
   double gpu_ms_per_step = 0;      // sum of pass_ms (fills, copies and barriers are not timed)
   double grid_ms_per_step = 0;     // hash + sort + ranges + reorder, from pass_ms

@@ -77,7 +77,7 @@ TEST(Bench, BadFlagsExit2AndWriteNothing) {
   }
 }
 
-TEST(Bench, SolverTheModelRefusesIsReportedNotFailed) {
+TEST(Bench, PcisphRunsOrIsReportedNotAvailable) {
   std::string dir = temp_dir("bench_pcisph");
   std::string json_path = dir + "/bench.json";
   auto r = run_cli("bench --quick --steps 1 --solver pcisph --scene " + source_path("scenes/dam_break_2d.toml") +

@@ -295,6 +295,7 @@ Command bench_command() {
                     {"pass_ms", pass_json(r.pass_ms)}, {"mean_neighbours", r.mean_neighbours},
                     {"device_bytes_per_particle", r.bytes_per_particle}, {"device_bytes", r.device_bytes},
                     {"simulated_s_per_wall_s", r.sim_s_per_wall_s}, {"mean_dt", r.mean_dt},
+                    {"mean_iterations", r.mean_iterations},
                     {"step_passes", r.step_passes}});
           done.push_back({tag, r});
         }
@@ -303,7 +304,11 @@ Command bench_command() {
       out["steps"] = rows;
       if (!done.empty()) {
         std::printf("\nGPU ms per step by pass (timestamps; fills, copies and barriers not included):\n");
-        for (const auto& [tag, r] : done) std::printf("  %s: %s\n", tag.c_str(), pass_line(r.pass_ms).c_str());
+        for (const auto& [tag, r] : done) {
+          char its[64] = "";
+          if (r.mean_iterations > 0) std::snprintf(its, sizeof its, " (%.1f iterations per step)", r.mean_iterations);
+          std::printf("  %s%s: %s\n", tag.c_str(), its, pass_line(r.pass_ms).c_str());
+        }
       }
     }
 
