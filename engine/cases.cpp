@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <sstream>
 #include <stdexcept>
 
@@ -110,6 +111,94 @@ Hydrostatic hydrostatic(const std::string& run_dir, double rho0, double g, doubl
   h.mean_error = n ? sum / n / (rho0 * g * h.height) : NAN;
   h.l2_error = den > 0 ? std::sqrt(num / den) : NAN;
   return h;
+}
+
+
+TaylorGreen taylor_green(const std::string& run_dir, double nu, double L, double U, double x0, double y0,
+                         double fit_from) {
+  auto frames = frames_of(run_dir);
+  if (frames.empty()) throw std::runtime_error(run_dir + ": no frames");
+  TaylorGreen r;
+  r.exact_rate = -8 * std::numbers::pi * std::numbers::pi * nu / (L * L);
+  const double k = 2 * std::numbers::pi / L;
+  // Least squares for ln max|u| = a + b t over the frames with t >= fit_from.
+  double st = 0, sy = 0, stt = 0, sty = 0;
+  int n = 0;
+  for (const auto& fr : frames) {
+    io::Frame f = io::read_vtu(fr.path);
+    const auto& v = array_of(f, "velocity").real;
+    const double amp = U * std::exp(r.exact_rate * f.time);
+    double vmax = 0, num = 0, den = 0;
+    for (size_t i = 0; i < f.count(); ++i) {
+      double ux = v[3 * i], uy = v[3 * i + 1];
+      vmax = std::max(vmax, std::sqrt(ux * ux + uy * uy));
+      double x = k * (f.points[3 * i] - x0), y = k * (f.points[3 * i + 1] - y0);
+      double ex = -amp * std::cos(x) * std::sin(y), ey = amp * std::sin(x) * std::cos(y);
+      num += (ux - ex) * (ux - ex) + (uy - ey) * (uy - ey);
+      den += ex * ex + ey * ey;
+    }
+    double l2 = den > 0 ? std::sqrt(num / den) : NAN;
+    r.l2_velocity_error = l2;
+    r.max_l2_velocity_error = std::max(r.max_l2_velocity_error, l2);
+    r.decay.push_back({f.time, vmax, amp});
+    if (f.time >= fit_from && vmax > 0) {
+      double y = std::log(vmax);
+      st += f.time, sy += y, stt += f.time * f.time, sty += f.time * y;
+      ++n;
+    }
+  }
+  double det = n * stt - st * st;
+  if (n < 2 || det <= 0) throw std::runtime_error(run_dir + ": fewer than two frames to fit the decay of max |u|");
+  r.decay_rate = (n * sty - st * sy) / det;
+  r.rate_error = std::abs(r.decay_rate - r.exact_rate) / std::abs(r.exact_rate);
+  return r;
+}
+
+double poiseuille_series(double y, double t, double F, double nu, double L, int terms) {
+  double u = F / (2 * nu) * y * (L - y);
+  for (int n = 0; n < terms; ++n) {
+    double m = 2 * n + 1;
+    u -= 4 * F * L * L / (nu * std::pow(std::numbers::pi, 3) * m * m * m) * std::sin(m * std::numbers::pi * y / L) *
+         std::exp(-m * m * std::numbers::pi * std::numbers::pi * nu * t / (L * L));
+  }
+  return u;
+}
+
+ProfileError Poiseuille::at_tau(double tau) const {
+  ProfileError best{tau, NAN, NAN};
+  double gap = INFINITY;
+  for (const auto& f : frames)
+    if (std::abs(f.tau - tau) < gap) gap = std::abs(f.tau - tau), best = f;
+  return best;
+}
+
+Poiseuille poiseuille(const std::string& run_dir, double F, double nu, double L, double floor_y) {
+  auto frames = frames_of(run_dir);
+  if (frames.empty()) throw std::runtime_error(run_dir + ": no frames");
+  Poiseuille r;
+  for (const auto& fr : frames) {
+    io::Frame f = io::read_vtu(fr.path);
+    if (f.time <= 0) continue;
+    const auto& v = array_of(f, "velocity").real;
+    double num = 0, den = 0, centre = 0, band = INFINITY;
+    std::vector<double> ys(f.count());
+    for (size_t i = 0; i < f.count(); ++i) ys[i] = f.points[3 * i + 1] - floor_y;
+    // The centre line: the particle row nearest to y = L/2.
+    for (double y : ys) band = std::min(band, std::abs(y - L / 2));
+    int nc = 0;
+    for (size_t i = 0; i < f.count(); ++i) {
+      double want = poiseuille_series(ys[i], f.time, F, nu, L);
+      num += (v[3 * i] - want) * (v[3 * i] - want);
+      den += want * want;
+      if (std::abs(std::abs(ys[i] - L / 2) - band) < 1e-9 * L) centre += v[3 * i], ++nc;
+    }
+    r.frames.push_back({nu * f.time / (L * L), f.time, den > 0 ? std::sqrt(num / den) : NAN});
+    r.u_max = nc ? centre / nc : NAN;
+    r.u_max_exact = poiseuille_series(L / 2 - band, f.time, F, nu, L);
+  }
+  if (r.frames.empty()) throw std::runtime_error(run_dir + ": no frame after t = 0");
+  r.l2_error = r.frames.back().l2;
+  return r;
 }
 
 }  // namespace vksph::cases

@@ -33,4 +33,46 @@ struct Hydrostatic {
 // At the last frame of the run; the free surface is the highest particle + dx/2.
 Hydrostatic hydrostatic(const std::string& run_dir, double rest_density, double g, double spacing, double floor_y);
 
+
+struct DecayPoint {
+  double t, max_speed, exact;  // max |u| of the run and U exp(b t)
+};
+
+struct TaylorGreen {
+  double rate_error = 0;       // |b_fit - b| / |b| (the headline metric)
+  double decay_rate = 0;       // b_fit: least-squares slope of ln max|u| against t [1/s]
+  double exact_rate = 0;       // b = -8 pi^2 nu / L^2 [1/s]
+  double l2_velocity_error = 0;      // relative L2 of u against the analytic field, last frame
+  double max_l2_velocity_error = 0;  // the largest over all frames
+  std::vector<DecayPoint> decay;     // one per frame
+};
+
+// 2D Taylor-Green vortex on the periodic square [x0, x0 + L]^2: u = -U e^{bt} cos(2 pi x/L) sin(2 pi y/L),
+// v = U e^{bt} sin(2 pi x/L) cos(2 pi y/L) (tests/refdata/analytic_taylor_green_2d_Re100_decay.csv).
+// The fit uses every frame with t >= fit_from (the first steps carry the start-up transient).
+TaylorGreen taylor_green(const std::string& run_dir, double nu, double L, double U, double x0 = 0, double y0 = 0,
+                         double fit_from = 0);
+
+// Morris, Fox & Zhu 1997 start-up of plane Poiseuille flow: u(y, t) between plates at y = 0 and L,
+// driven from rest by the body force F along x (tests/refdata/analytic_poiseuille_startup_morris1997.csv).
+double poiseuille_series(double y, double t, double F, double nu, double L, int terms = 200);
+
+struct ProfileError {
+  double tau = 0;    // nu t / L^2 of the frame
+  double t = 0;
+  double l2 = 0;     // relative L2 of u_x(y) against the series
+};
+
+struct Poiseuille {
+  double l2_error = 0;                 // at the last frame (end_time): the headline metric
+  double u_max = 0, u_max_exact = 0;   // centre-line velocity of the run (mean over the particle row
+                                       // nearest y = L/2) and of the series at that row, last frame
+  std::vector<ProfileError> frames;    // every frame with t > 0
+  // The frame nearest to tau (its own tau is in the answer); NaN error when there is no frame.
+  ProfileError at_tau(double tau) const;
+};
+
+// The plates at y = floor_y and floor_y + L; u_x against the series at every particle.
+Poiseuille poiseuille(const std::string& run_dir, double F, double nu, double L, double floor_y = 0);
+
 }  // namespace vksph::cases
