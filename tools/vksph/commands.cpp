@@ -2,6 +2,6 @@
 
 namespace vksph::cli {
 
-std::vector<Command> all_commands() { return {devices_command(), run_command(), check_command()}; }
+std::vector<Command> all_commands() { return {devices_command(), run_command(), check_command(), study_command()}; }
 
 }  // namespace vksph::cli

@@ -22,6 +22,7 @@ struct Command {
 Command devices_command();
 Command run_command();
 Command check_command();
+Command study_command();
 std::vector<Command> all_commands();
 
 }  // namespace vksph::cli

@@ -1,0 +1,633 @@
+#include "engine/study.h"
+
+#include <unistd.h>
+
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "engine/cases.h"
+#include "engine/model.h"
+#include "engine/run.h"
+#include "engine/simulation.h"
+#include "io/atomic_file.h"
+#include "io/pvd.h"
+#include "io/run_dir.h"
+#include "io/scene.h"
+#include "io/vtu.h"
+
+namespace vksph::study {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::set<std::string> kTopKeys = {"scene", "case", "set", "axes", "reference_data", "peers", "fit_from", "plot"};
+const char* kFrontCsv = "dambreak2d_martin_moyce1952_surge_front.csv";
+
+std::string where(const std::string& path, const toml::source_region& r) {
+  return path + ":" + std::to_string(std::max<uint32_t>(1, r.begin.line)) + ":" +
+         std::to_string(std::max<uint32_t>(1, r.begin.column));
+}
+
+// Shortest %g text that reads back as the same double, always with a '.' or exponent (a TOML float).
+std::string float_text(double x) {
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  if (std::isnan(x)) return "nan";
+  char b[40];
+  for (int prec = 6; prec <= 17; ++prec) {
+    std::snprintf(b, sizeof b, "%.*g", prec, x);
+    if (std::strtod(b, nullptr) == x) break;
+  }
+  std::string s = b;
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  return s;
+}
+
+std::string toml_quote(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    o += c;
+  }
+  return o + "\"";
+}
+
+// A study value as TOML text (for --set) and as a label (study.csv, point names); false when the
+// node is not a scalar or an array of them.
+bool value_text(const toml::node& n, std::string* text, std::string* label) {
+  if (auto s = n.as_string()) return *text = toml_quote(s->get()), *label = s->get(), true;
+  if (auto i = n.as_integer()) return *text = *label = std::to_string(i->get()), true;
+  if (auto f = n.as_floating_point()) return *text = *label = float_text(f->get()), true;
+  if (auto b = n.as_boolean()) return *text = *label = b->get() ? "true" : "false", true;
+  if (auto a = n.as_array()) {
+    std::string t = "[", l = "[";
+    for (size_t i = 0; i < a->size(); ++i) {
+      std::string et, el;
+      if (!value_text(*a->get(i), &et, &el) || a->get(i)->is_array()) return false;
+      t += (i ? ", " : "") + et;
+      l += (i ? "," : "") + el;
+    }
+    *text = t + "]", *label = l + "]";
+    return true;
+  }
+  return false;
+}
+
+// File-name-safe form of a label.
+std::string safe(const std::string& s) {
+  std::string o;
+  for (char c : s) o += (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '+' || c == '-') ? c : '_';
+  return o;
+}
+
+std::string short_key(const std::string& key) {
+  auto dot = key.rfind('.');
+  std::string k = dot == std::string::npos ? key : key.substr(dot + 1);
+  auto br = k.find('[');
+  return br == std::string::npos ? k : k.substr(0, br);
+}
+
+std::string csv_cell(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"') o += '"';
+    o += c == '\n' ? ' ' : c;
+  }
+  return o + "\"";
+}
+
+std::string num(double x) {
+  if (!std::isfinite(x)) return "";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", x);
+  return b;
+}
+
+std::string first_line(std::string s) {
+  auto nl = s.find('\n');
+  if (nl != std::string::npos) s.resize(nl);
+  return s;
+}
+
+double length(const Vec3& v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
+
+// tests/refdata/<name> in the study file's folder or one of its parents.
+std::string find_refdata(const std::string& study_path, const std::string& name) {
+  fs::path d = fs::absolute(study_path).parent_path();
+  for (int up = 0; up < 6 && !d.empty(); ++up, d = d.parent_path()) {
+    auto p = d / "tests" / "refdata" / name;
+    if (fs::exists(p)) return p.string();
+    if (d == d.parent_path()) break;
+  }
+  return "";
+}
+
+// Mean of one numeric column of log.csv over the rows after t = 0 (NaN when absent).
+double log_column_mean(const std::string& path, const std::string& column) {
+  std::ifstream in(path);
+  std::string line;
+  if (!std::getline(in, line)) return NAN;
+  std::vector<std::string> head;
+  std::stringstream hs(line);
+  for (std::string c; std::getline(hs, c, ',');) head.push_back(c);
+  auto it = std::find(head.begin(), head.end(), column);
+  if (it == head.end()) return NAN;
+  size_t col = size_t(it - head.begin());
+  double sum = 0;
+  int n = 0;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    if (cells.size() <= col || cells[0] == "0") continue;
+    sum += std::atof(cells[col].c_str());
+    ++n;
+  }
+  return n ? sum / n : NAN;
+}
+
+void check_case_scene(const StudyFile& s, const Scene& sc, const std::string& at) {
+  auto fail = [&](const std::string& m) { throw StudyError(at + ": error: case " + s.case_name + ": " + m); };
+  if (s.case_name == "dam_break_front" || s.case_name == "taylor_green")
+    if (sc.fluid.boxes.empty()) fail("the scene needs a [[fluid.box]] (the column or the vortex square)");
+  if (s.case_name == "taylor_green") {
+    if (sc.simulation.dimension != 2 || !sc.fluid.boxes[0].taylor_green)
+      fail("needs a 2D scene whose first fluid box has velocity_field = \"taylor_green\"");
+    if (sc.fluid.viscosity <= 0) fail("needs fluid.viscosity > 0 (the decay rate is -8 pi^2 nu / L^2)");
+  }
+  if (s.case_name == "poiseuille") {
+    if (sc.simulation.dimension != 2 || !sc.domain.periodic[0] || sc.simulation.gravity[0] == 0)
+      fail("needs a 2D scene periodic in x, driven by a body force along x (simulation.gravity[0] != 0)");
+    if (sc.fluid.viscosity <= 0) fail("needs fluid.viscosity > 0");
+  }
+  if (s.case_name == "dam_break_front" && s.reference_data.empty())
+    fail(std::string("cannot find tests/refdata/") + kFrontCsv + " above the study file; give reference_data");
+}
+
+}  // namespace
+
+StudyFile load_study(const std::string& path) {
+  StudyFile s;
+  s.path = path;
+  if (!fs::is_regular_file(path)) throw StudyError(path + ": error: cannot open the study file");
+  toml::table root;
+  try {
+    root = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    std::string d(e.description());
+    std::replace(d.begin(), d.end(), '\n', ' ');
+    throw StudyError(where(path, e.source()) + ": error: invalid TOML: " + d);
+  }
+  const fs::path base = fs::path(path).parent_path();
+  auto rel = [&](const std::string& p) { return fs::path(p).is_absolute() ? p : (base / p).lexically_normal().string(); };
+  auto fail = [&](const toml::node& n, const std::string& m) -> StudyError { return StudyError(where(path, n.source()) + ": error: " + m); };
+  for (auto&& [k, v] : root)
+    if (!kTopKeys.count(std::string(k.str())))
+      throw StudyError(where(path, k.source()) + ": error: unknown key " + std::string(k.str()) +
+                       ", expected scene, case, set, axes, reference_data, peers, fit_from or plot");
+  auto need_string = [&](const char* key, bool required) -> std::string {
+    auto* n = root.get(key);
+    if (!n) {
+      if (required) throw StudyError(path + ":1:1: error: " + key + " is required");
+      return "";
+    }
+    if (!n->is_string()) throw fail(*n, std::string(key) + " must be a string");
+    return n->as_string()->get();
+  };
+  s.scene = rel(need_string("scene", true));
+  s.case_name = need_string("case", true);
+  if (std::find_if(std::begin(kCases), std::end(kCases), [&](const char* c) { return s.case_name == c; }) ==
+      std::end(kCases))
+    throw fail(*root.get("case"), "case must be hydrostatic, dam_break_front, taylor_green or poiseuille (got \"" +
+                                      s.case_name + "\")");
+  if (!fs::is_regular_file(s.scene)) throw fail(*root.get("scene"), "scene: cannot open " + s.scene);
+  s.reference_data = need_string("reference_data", false);
+  if (!s.reference_data.empty()) {
+    s.reference_data = rel(s.reference_data);
+    if (!fs::is_regular_file(s.reference_data))
+      throw fail(*root.get("reference_data"), "reference_data: cannot open " + s.reference_data);
+  } else if (s.case_name == "dam_break_front") {
+    s.reference_data = find_refdata(path, kFrontCsv);
+  }
+  s.peers = need_string("peers", false);
+  if (!s.peers.empty()) {
+    s.peers = rel(s.peers);
+    if (!fs::is_regular_file(s.peers)) throw fail(*root.get("peers"), "peers: cannot open " + s.peers);
+  }
+  if (auto* n = root.get("fit_from")) {
+    if (!n->is_number()) throw fail(*n, "fit_from must be a number of seconds");
+    s.fit_from = n->value<double>().value();
+  }
+  if (auto* n = root.get("plot")) {
+    if (!n->is_boolean()) throw fail(*n, "plot must be true or false");
+    s.plot = n->as_boolean()->get();
+  }
+  // set = ["key=value", ...]: every point.
+  std::vector<const toml::node*> set_nodes;
+  if (auto* n = root.get("set")) {
+    auto* a = n->as_array();
+    if (!a) throw fail(*n, "set must be an array of \"key=value\" strings");
+    for (auto& e : *a) {
+      if (!e.is_string() || e.as_string()->get().find('=') == std::string::npos)
+        throw fail(e, "set entries must be \"key=value\" strings");
+      s.set.push_back(e.as_string()->get());
+      set_nodes.push_back(&e);
+    }
+  }
+  auto* axes = root.get("axes");
+  if (!axes) throw StudyError(path + ":1:1: error: [axes] is required (at least one scene key with a list of values)");
+  if (!axes->is_table()) throw fail(*axes, "axes must be a table: \"scene.key\" = [values]");
+  std::map<std::string, std::vector<const toml::node*>> value_nodes;
+  for (auto&& [k, v] : *axes->as_table()) {
+    Axis ax;
+    ax.key = std::string(k.str());
+    auto* a = v.as_array();
+    if (!a || a->empty()) throw StudyError(where(path, k.source()) + ": error: axes." + ax.key + " must be a non-empty array of values");
+    for (auto& e : *a) {
+      std::string t, l;
+      if (!value_text(e, &t, &l)) throw fail(e, "axes." + ax.key + ": values must be numbers, strings, booleans or flat arrays");
+      ax.values.push_back(t);
+      ax.labels.push_back(l);
+      value_nodes[ax.key].push_back(&e);
+    }
+    s.axes.push_back(ax);
+  }
+  if (s.axes.empty()) throw fail(*axes, "axes must name at least one scene key");
+  // Every point's scene must load; an override's error points at the study line that made it.
+  auto pts = grid_points(s);
+  for (const auto& p : pts) {
+    try {
+      Scene sc = point_scene(s, p);
+      if (&p == &pts.front()) check_case_scene(s, sc, where(path, root.get("case")->source()));
+    } catch (const io::SceneError& e) {
+      std::string msg = e.what();
+      for (size_t i = 0; i < p.overrides.size(); ++i) {
+        std::string prefix = "--set " + p.overrides[i] + ": error: ";
+        if (msg.rfind(prefix, 0) != 0) continue;
+        std::string rest = msg.substr(prefix.size());
+        if (i < s.set.size()) throw StudyError(where(path, set_nodes[i]->source()) + ": error: set: " + rest);
+        const Axis& ax = s.axes[i - s.set.size()];
+        size_t vi = size_t(std::find(ax.labels.begin(), ax.labels.end(), p.labels[i - s.set.size()]) - ax.labels.begin());
+        throw StudyError(where(path, value_nodes[ax.key][vi]->source()) + ": error: axes." + ax.key + " = " +
+                         ax.values[vi] + ": " + rest);
+      }
+      throw StudyError(where(path, root.get("scene")->source()) + ": error: scene: " + msg);
+    }
+  }
+  return s;
+}
+
+std::vector<Point> grid_points(const StudyFile& s) {
+  std::vector<std::string> shorts;
+  for (const auto& a : s.axes) shorts.push_back(short_key(a.key));
+  for (size_t i = 0; i < shorts.size(); ++i)
+    if (std::count(shorts.begin(), shorts.end(), shorts[i]) > 1) shorts[i] = safe(s.axes[i].key);
+  std::vector<Point> out;
+  std::vector<size_t> idx(s.axes.size(), 0);
+  std::set<std::string> names;
+  while (true) {
+    Point p;
+    p.overrides = s.set;
+    for (size_t a = 0; a < s.axes.size(); ++a) {
+      const auto& ax = s.axes[a];
+      p.labels.push_back(ax.labels[idx[a]]);
+      p.overrides.push_back(ax.key + "=" + ax.values[idx[a]]);
+      p.name += (a ? "_" : "") + shorts[a] + "-" + safe(ax.labels[idx[a]]);
+    }
+    if (!names.insert(p.name).second) p.name += "_" + std::to_string(out.size());
+    out.push_back(p);
+    size_t a = s.axes.size();
+    while (a > 0 && ++idx[a - 1] == s.axes[a - 1].values.size()) idx[--a] = 0;
+    if (a == 0) break;
+  }
+  return out;
+}
+
+Scene point_scene(const StudyFile& s, const Point& p) { return io::load_scene_file(s.scene, p.overrides); }
+
+std::vector<std::string> secondary_columns(const std::string& c) {
+  if (c == "hydrostatic") return {"l2_error", "surface_drift", "max_speed"};
+  if (c == "dam_break_front") return {"max_T_error", "front_points"};
+  if (c == "taylor_green") return {"decay_rate", "exact_rate", "l2_velocity_error", "max_l2_velocity_error"};
+  if (c == "poiseuille") return {"l2_tau0.05", "l2_tau0.1", "l2_tau0.2", "l2_tau0.5", "u_max_ratio"};
+  return {};
+}
+
+Metrics evaluate(const StudyFile& s, const Scene& sc, const std::string& dir) {
+  Metrics m;
+  const double g = length(sc.simulation.gravity);
+  if (s.case_name == "hydrostatic") {
+    auto h = cases::hydrostatic(dir, sc.fluid.rest_density, g, sc.fluid.spacing, sc.domain.min[1]);
+    m.error = h.mean_error;
+    m.secondary = {h.l2_error, h.surface_drift, h.max_speed};
+  } else if (s.case_name == "dam_break_front") {
+    const auto& b = sc.fluid.boxes.at(0);
+    auto f = cases::dam_break_front(dir, b.max[0] - b.min[0], sc.domain.min[0], g, s.reference_data);
+    double worst = 0;
+    for (const auto& p : f.points) worst = std::max(worst, std::abs(p.T_sim - p.T_ref) / p.T_ref);
+    m.error = f.rms_error;
+    m.secondary = {worst, double(f.points.size())};
+  } else if (s.case_name == "taylor_green") {
+    const auto& b = sc.fluid.boxes.at(0);
+    auto t = cases::taylor_green(dir, sc.fluid.viscosity, b.max[0] - b.min[0], b.velocity_amplitude, b.min[0], b.min[1],
+                                 s.fit_from);
+    m.error = t.rate_error;
+    m.secondary = {t.decay_rate, t.exact_rate, t.l2_velocity_error, t.max_l2_velocity_error};
+  } else if (s.case_name == "poiseuille") {
+    double L = sc.domain.max[1] - sc.domain.min[1];
+    auto p = cases::poiseuille(dir, sc.simulation.gravity[0], sc.fluid.viscosity, L, sc.domain.min[1]);
+    m.error = p.l2_error;
+    for (double tau : {0.05, 0.1, 0.2, 0.5}) {
+      auto e = p.at_tau(tau);
+      m.secondary.push_back(std::abs(e.tau - tau) <= 0.1 * tau ? e.l2 : NAN);
+    }
+    m.secondary.push_back(p.u_max / p.u_max_exact);
+  }
+  return m;
+}
+
+namespace {
+
+struct Row {
+  std::vector<std::string> labels;
+  std::string particles, steps, mean_dt, iterations, error, wall_s, gpu_s, device_memory, device, status;
+  std::vector<std::string> secondary;
+};
+
+// What a run directory says about itself (run.json, log.csv); fields stay empty when it has none.
+void fill_from_run_dir(Row& r, const Scene& sc, const std::string& dir) {
+  nlohmann::json j;
+  try {
+    j = io::read_run_json(dir);
+  } catch (const std::exception&) {
+    return;
+  }
+  auto get = [&](const char* k) { return j.contains(k) && j[k].is_number() ? j[k].get<double>() : NAN; };
+  double steps = get("steps"), t = get("simulated_time"), fluid = get("fluid_particles");
+  double boundary = get("boundary_particles");
+  r.particles = num(fluid);
+  r.steps = num(steps);
+  r.mean_dt = steps > 0 ? num(t / steps) : "";
+  r.iterations = num(log_column_mean(dir + "/log.csv", "iterations"));
+  r.wall_s = num(get("wall_s"));
+  double ms = 0;
+  if (j.contains("pass_ms"))
+    for (auto& [k, v] : j["pass_ms"].items()) ms += v.get<double>();
+  r.gpu_s = num(ms * steps / 1000);
+  if (j.contains("device") && j["device"].is_string()) r.device = j["device"].get<std::string>();
+  try {
+    Model m = make_model(sc);
+    r.device_memory = num(double(make_plan(m, uint32_t(fluid), uint32_t(std::isfinite(boundary) ? boundary : 0), 256).total_bytes()));
+  } catch (const std::exception&) {
+  }
+}
+
+void write_csv(const std::string& path, const StudyFile& s, const std::vector<Row>& rows) {
+  std::string out;
+  for (const auto& a : s.axes) out += csv_cell(a.key) + ",";
+  out += "particles,steps,mean_dt,iterations,error";
+  for (const auto& c : secondary_columns(s.case_name)) out += "," + c;
+  out += ",wall_s,gpu_s,device_memory,device,status\n";
+  for (const auto& r : rows) {
+    for (const auto& l : r.labels) out += csv_cell(l) + ",";
+    out += r.particles + "," + r.steps + "," + r.mean_dt + "," + r.iterations + "," + r.error;
+    for (const auto& x : r.secondary) out += "," + x;
+    out += "," + r.wall_s + "," + r.gpu_s + "," + r.device_memory + "," + csv_cell(r.device) + "," + csv_cell(r.status) + "\n";
+  }
+  io::write_file_atomic(path, out);
+}
+
+// fp32 against fp64: for every pair of points that differ only in simulation.precision, the largest
+// and RMS particle position difference (matched by id) at every common frame.
+void write_precision_drift(const std::string& out_dir, const StudyFile& s, const std::vector<Point>& pts,
+                           const std::vector<Row>& rows) {
+  size_t pa = s.axes.size();
+  for (size_t a = 0; a < s.axes.size(); ++a)
+    if (s.axes[a].key == "simulation.precision") pa = a;
+  if (pa == s.axes.size()) return;
+  std::string out = "point,t,max_position_difference,rms_position_difference,max_speed_difference\n";
+  bool any = false;
+  for (size_t i = 0; i < pts.size(); ++i) {
+    if (pts[i].labels[pa] != "float32" || rows[i].status != "ok") continue;
+    for (size_t k = 0; k < pts.size(); ++k) {
+      if (pts[k].labels[pa] != "float64" || rows[k].status != "ok") continue;
+      bool same = true;
+      for (size_t a = 0; a < s.axes.size(); ++a) same &= a == pa || pts[i].labels[a] == pts[k].labels[a];
+      if (!same) continue;
+      std::string d32 = out_dir + "/points/" + pts[i].name, d64 = out_dir + "/points/" + pts[k].name;
+      auto e32 = io::PvdSeries::read_pvd(d32 + "/particles.pvd"), e64 = io::PvdSeries::read_pvd(d64 + "/particles.pvd");
+      for (size_t f = 0; f < std::min(e32.size(), e64.size()); ++f) {
+        io::Frame a = io::read_vtu(d32 + "/" + e32[f].file), b = io::read_vtu(d64 + "/" + e64[f].file);
+        auto index = [](const io::Frame& fr) {
+          std::map<int64_t, size_t> m;
+          for (const auto& arr : fr.arrays)
+            if (arr.name == "id")
+              for (size_t q = 0; q < arr.integer.size(); ++q) m[arr.integer[q]] = q;
+          return m;
+        };
+        auto ia = index(a), ib = index(b);
+        const std::vector<double>* va = nullptr;
+        const std::vector<double>* vb = nullptr;
+        for (const auto& arr : a.arrays)
+          if (arr.name == "velocity") va = &arr.real;
+        for (const auto& arr : b.arrays)
+          if (arr.name == "velocity") vb = &arr.real;
+        double mx = 0, sum = 0, mv = 0;
+        size_t n = 0;
+        for (auto [id, qa] : ia) {
+          auto it = ib.find(id);
+          if (it == ib.end()) continue;
+          size_t qb = it->second;
+          double d2 = 0, sa = 0, sb = 0;
+          for (int c = 0; c < 3; ++c) {
+            double d = a.points[3 * qa + c] - b.points[3 * qb + c];
+            d2 += d * d;
+            if (va && vb) sa += (*va)[3 * qa + c] * (*va)[3 * qa + c], sb += (*vb)[3 * qb + c] * (*vb)[3 * qb + c];
+          }
+          mx = std::max(mx, std::sqrt(d2));
+          mv = std::max(mv, std::abs(std::sqrt(sa) - std::sqrt(sb)));
+          sum += d2;
+          ++n;
+        }
+        std::string name = pts[i].name;
+        out += csv_cell(name) + "," + num(e32[f].time) + "," + num(mx) + "," + num(n ? std::sqrt(sum / n) : NAN) + "," +
+               num(mv) + "\n";
+        any = true;
+      }
+    }
+  }
+  if (any) io::write_file_atomic(out_dir + "/precision_drift.csv", out);
+}
+
+std::string find_plot_script(const StudyOptions& o) {
+  if (!o.plot_script.empty()) return o.plot_script;
+  if (const char* env = std::getenv("VKSPH_PLOT_SCRIPT")) return env;
+  std::vector<fs::path> starts;
+  std::error_code ec;
+  auto exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) starts.push_back(exe.parent_path());
+  starts.push_back(fs::absolute(o.study_file).parent_path());
+  for (auto d : starts)
+    for (int up = 0; up < 5 && !d.empty(); ++up, d = d.parent_path()) {
+      auto p = d / "tools" / "plot_study.py";
+      if (fs::exists(p)) return p.string();
+      if (d == d.parent_path()) break;
+    }
+  return "";
+}
+
+// The first python3 that imports matplotlib: the one on PATH (may be a virtualenv), then Debian's.
+std::string find_python() {
+  for (const char* py : {"python3", "/usr/bin/python3"})
+    if (std::system((std::string(py) + " -c 'import matplotlib' >/dev/null 2>&1").c_str()) == 0) return py;
+  return "";
+}
+
+std::string shell_quote(const std::string& s) {
+  std::string o = "'";
+  for (char c : s) o += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return o + "'";
+}
+
+}  // namespace
+
+namespace {
+
+StudyResult refused(const std::string& message) {
+  StudyResult r;
+  r.exit_code = 2;
+  r.message = message;
+  return r;
+}
+
+}  // namespace
+
+StudyResult run_study(const StudyOptions& o) {
+  StudyResult res;
+  auto log = [&](const std::string& m) {
+    if (o.log) o.log(m);
+  };
+  StudyFile s;
+  try {
+    s = load_study(o.study_file);
+  } catch (const std::exception& e) {
+    return refused(e.what());
+  }
+  std::string dir = o.out_dir.empty() ? fs::path(o.study_file).stem().string() : o.out_dir;
+  // DIR is new, empty, or an earlier study (study.csv or points/); anything else is refused.
+  if (fs::exists(dir)) {
+    if (!fs::is_directory(dir)) return refused(dir + ": error: the study output exists and is not a directory");
+    if (!fs::is_empty(dir) && !fs::exists(fs::path(dir) / "study.csv") && !fs::exists(fs::path(dir) / "points"))
+      return refused(dir + ": error: not empty and not a vksph study (no study.csv or points/); choose another -o DIR");
+  }
+  std::error_code ec;
+  fs::create_directories(fs::path(dir) / "points", ec);
+  if (ec) return refused(dir + ": error: cannot create the study folder: " + ec.message());
+
+  auto pts = grid_points(s);
+  res.points = int(pts.size());
+  res.csv = dir + "/study.csv";
+  log("study " + o.study_file + ": case " + s.case_name + ", " + std::to_string(pts.size()) + " points -> " + dir);
+  std::vector<Row> rows;
+  for (size_t i = 0; i < pts.size(); ++i) {
+    const Point& p = pts[i];
+    const std::string pdir = dir + "/points/" + p.name;
+    Scene sc = point_scene(s, p);
+    Row row;
+    row.labels = p.labels;
+    row.secondary.assign(secondary_columns(s.case_name).size(), "");
+    // A finished point (completed, or failed by the guard) with the same scene is not run again; an
+    // interrupted one continues from its checkpoint.
+    std::string before;
+    bool same = false;
+    try {
+      auto j = io::read_run_json(pdir);
+      before = j.value("status", "");
+      same = j.value("scene_hash", "") == sc.hash;
+    } catch (const std::exception&) {
+    }
+    bool finished = same && (before == "completed" || before.rfind("failed", 0) == 0);
+    std::string tag = "[" + std::to_string(i + 1) + "/" + std::to_string(pts.size()) + "] " + p.name;
+    RunResult r;
+    if (finished) {
+      ++res.skipped;
+      r.exit_code = before == "completed" ? 0 : 1;
+      r.status = before;
+      log(tag + ": done before (" + before + "), skipped");
+    } else {
+      RunOptions ro;
+      ro.scene = sc;
+      ro.out_dir = pdir;
+      ro.device = o.device;
+      ro.progress = o.progress;
+      ro.interrupt = o.interrupt;
+      ro.resume = same && (before == "interrupted" || before == "running") && fs::exists(pdir + "/checkpoint");
+      log(tag + (ro.resume ? ": resuming" : ": running"));
+      r = run_simulation(ro);
+      if (ro.resume && r.exit_code == 2) {  // no usable checkpoint: start over
+        ro.resume = false;
+        r = run_simulation(ro);
+      }
+      ++res.ran;
+    }
+    fill_from_run_dir(row, sc, pdir);
+    if (r.exit_code == 0 && r.status == "completed") {
+      try {
+        Metrics m = evaluate(s, sc, pdir);
+        row.error = num(m.error);
+        for (size_t k = 0; k < m.secondary.size(); ++k) row.secondary[k] = num(m.secondary[k]);
+        row.status = std::isfinite(m.error) ? "ok" : "failed: the metric is not finite";
+      } catch (const std::exception& e) {
+        row.status = std::string("failed: metric: ") + first_line(e.what());
+      }
+    } else if (r.exit_code >= 128 || r.status == "interrupted") {
+      row.status = "interrupted";
+    } else if (r.exit_code == 2) {
+      row.status = "failed: refused: " + first_line(r.message);
+    } else {
+      row.status = r.status.rfind("failed", 0) == 0 ? r.status : "failed: " + first_line(r.message);
+    }
+    if (row.status != "ok") ++res.failed;
+    log(tag + ": " + row.status + (row.error.empty() ? "" : ", error " + row.error) +
+        (row.wall_s.empty() ? "" : ", " + row.wall_s + " s wall"));
+    rows.push_back(row);
+    write_csv(res.csv, s, rows);
+    if (row.status == "interrupted") {
+      res.exit_code = r.exit_code >= 128 ? r.exit_code : 130;
+      res.message = "study interrupted at point " + p.name + "; run it again to continue";
+      return res;
+    }
+  }
+  try {
+    write_precision_drift(dir, s, pts, rows);
+  } catch (const std::exception& e) {
+    log(std::string("note: no precision_drift.csv: ") + e.what());
+  }
+  log("study.csv: " + res.csv + " (" + std::to_string(res.ran) + " ran, " + std::to_string(res.skipped) +
+      " skipped, " + std::to_string(res.failed) + " failed)");
+  if (o.plot && s.plot) {
+    std::string script = find_plot_script(o);
+    if (script.empty()) {
+      log("note: plots skipped: tools/plot_study.py not found (set VKSPH_PLOT_SCRIPT)");
+    } else if (std::string py = find_python(); py.empty()) {
+      log("note: plots skipped: python3 with matplotlib not found (apt-get install python3-matplotlib)");
+    } else {
+      std::string cmd = py + " " + shell_quote(script) + " " + shell_quote(res.csv) + " --case " + s.case_name +
+                        " --out " + shell_quote(dir);
+      if (!s.peers.empty()) cmd += " --peers " + shell_quote(s.peers);
+      if (std::system((cmd + " >&2").c_str()) != 0) log("note: the plot script failed: " + cmd);
+    }
+  }
+  return res;
+}
+
+}  // namespace vksph::study
