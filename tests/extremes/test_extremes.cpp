@@ -1,0 +1,263 @@
+// Stability at the extremes (issue #9; ctest -L extremes, about a minute on lavapipe). Every case
+// states what it expects: the run stays stable (the adaptive step absorbs it), or the guard stops it
+// cleanly: exit 1, one message naming step, time, pass (and the particle when one is to blame), every
+// earlier frame readable. Never a crash, a hang, a NaN written as data, or output that says nothing.
+// Tiny 2D scenes (tens to hundreds of particles, 0.05 s) keep the suite short.
+// Not here yet: 12 (PCISPH eta = 1e-5, the iteration cap: needs the PCISPH solver) and 15 (the
+// 100 000-step hydrostatic tank: hours on lavapipe; run it by hand, README "Extremes").
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <regex>
+
+#include "engine/run.h"
+#include "io/pvd.h"
+#include "io/run_dir.h"
+#include "io/scene.h"
+#include "io/vtu.h"
+#include "tests/support/gpu_test.h"
+
+using namespace vksph;
+using vksph::test::temp_dir;
+
+namespace {
+
+enum class Expect { stable, guard_stops };
+
+// 10 x 10 particles at 0.01 m in a 0.2 m tank, 0.05 s, 5 frames; the overrides make the case.
+const char* kTank = R"(
+[simulation]
+dimension = 2
+end_time = 0.05
+
+[fluid]
+spacing = 0.01
+
+[[fluid.box]]
+min = [0.0, 0.0]
+max = [0.1, 0.1]
+
+[domain]
+min = [0.0, 0.0]
+max = [0.2, 0.2]
+
+[output]
+every = 0.01
+)";
+
+struct Outcome {
+  RunResult run;
+  std::string dir;
+  size_t frames = 0;
+  double last_max_speed = 0;
+};
+
+// Runs, then checks what every case must hold whatever it expects: exit 0 or 1 (never 2 for a
+// valid scene), every frame in the PVD readable with finite points and arrays, run.json's status
+// agreeing with the exit status.
+Outcome run_case(const std::string& name, const std::string& toml, const std::vector<std::string>& sets) {
+  Outcome o;
+  RunOptions opt;
+  opt.scene = io::load_scene_text(toml, name + ".toml", sets);
+  opt.out_dir = o.dir = temp_dir("extremes_" + name);
+  o.run = run_simulation(opt);
+  EXPECT_TRUE(o.run.exit_code == 0 || o.run.exit_code == 1) << name << ": exit " << o.run.exit_code << ": " << o.run.message;
+  auto entries = io::PvdSeries::read_pvd(o.dir + "/particles.pvd");
+  EXPECT_GE(entries.size(), 1u) << name << ": frame 0 at least";
+  for (const auto& e : entries) {
+    io::Frame f = io::read_vtu(o.dir + "/" + e.file);
+    size_t bad = 0;
+    for (double x : f.points) bad += !std::isfinite(x);
+    for (const auto& a : f.arrays)
+      for (double x : a.real) bad += !std::isfinite(x);
+    EXPECT_EQ(bad, 0u) << name << ": non-finite values written in " << e.file;
+    double vmax = 0;
+    for (const auto& a : f.arrays)
+      if (a.name == "velocity")
+        for (size_t i = 0; i < f.count(); ++i)
+          vmax = std::max(vmax, std::hypot(a.real[3 * i], a.real[3 * i + 1], a.real[3 * i + 2]));
+    o.last_max_speed = vmax;
+  }
+  o.frames = entries.size();
+  auto info = io::read_run_json(o.dir);
+  std::string status = info.value("status", "");
+  if (o.run.exit_code == 0) EXPECT_EQ(status, "completed") << name;
+  if (o.run.exit_code == 1) EXPECT_EQ(status.rfind("failed", 0), 0u) << name << ": " << status;
+  std::printf("[%s] exit %d, %llu steps, t = %.4g s, %zu frames, max|v| %.3g m/s%s%s\n", name.c_str(),
+              o.run.exit_code, (unsigned long long)o.run.steps, o.run.simulated_time, o.frames, o.last_max_speed,
+              o.run.message.empty() ? "" : ": ", o.run.message.c_str());
+  return o;
+}
+
+// The expectation of a case.
+void expect(const Outcome& o, Expect e, double end_time = 0.05) {
+  if (e == Expect::stable) {
+    EXPECT_EQ(o.run.exit_code, 0) << o.run.message;
+    EXPECT_NEAR(o.run.simulated_time, end_time, 1e-9);
+    EXPECT_EQ(o.frames, size_t(std::lround(end_time / 0.01)) + 1);
+  } else {
+    EXPECT_EQ(o.run.exit_code, 1) << "expected the guard to stop the run";
+    const std::string& m = o.run.message;
+    EXPECT_TRUE(std::regex_search(m, std::regex("at step [0-9]+, t = [-0-9.e+]+ s"))) << m;
+    EXPECT_NE(m.find(" in pass "), std::string::npos) << m;
+  }
+}
+
+}  // namespace
+
+// 1. Fixed dt ten times the CFL limit (c = 14 m/s, h = 0.01 m: cfl h / c = 2.9e-4 s): the density
+// error runs away within a few steps and the guard stops the run.
+TEST(Extremes, FixedDtTenTimesCfl) {
+  auto o = run_case("fixed_dt_10x_cfl", kTank, {"time_step.mode=\"fixed\"", "time_step.dt=2.9e-3"});
+  expect(o, Expect::guard_stops);
+}
+
+// 2. Adaptive with cfl = 1.0 (the largest allowed): stable, the step stays below the acoustic limit.
+TEST(Extremes, AdaptiveCflOne) {
+  auto o = run_case("cfl_1", kTank, {"time_step.cfl=0.99999"});
+  expect(o, Expect::stable);
+}
+
+// 3. Speed of sound x0.1 (1.4 m/s; the tank compresses beyond the guard's 20 %) and x10 (140 m/s:
+// ten times more steps, stable).
+TEST(Extremes, SpeedOfSoundTenthAndTenfold) {
+  auto slow = run_case("sound_x0.1", kTank, {"fluid.speed_of_sound=1.4"});
+  expect(slow, Expect::guard_stops);
+  auto fast = run_case("sound_x10", kTank, {"fluid.speed_of_sound=140.0"});
+  expect(fast, Expect::stable);
+}
+
+// 4. Viscosity 0 (no viscosity pass) and nu = 1 m^2/s (the viscous step limit takes over): stable.
+TEST(Extremes, ViscosityZeroAndOne) {
+  auto inviscid = run_case("viscosity_0", kTank, {"fluid.viscosity=0.0"});
+  expect(inviscid, Expect::stable);
+  auto thick = run_case("viscosity_1", kTank, {"fluid.viscosity=1.0", "fluid.viscosity_model=\"laminar\""});
+  expect(thick, Expect::stable);
+  EXPECT_LT(thick.last_max_speed, 0.05) << "a fluid a million times more viscous than water barely moves";
+}
+
+// 5. One particle: falls onto the floor's wall particles and stays in the domain.
+TEST(Extremes, OneParticle) {
+  auto o = run_case("one_particle", kTank, {"fluid.box[0].min=[0.09, 0.09]", "fluid.box[0].max=[0.1, 0.1]",
+                                            "fluid.speed_of_sound=14.0"});
+  EXPECT_EQ(o.run.fluid_particles, 1u);
+  expect(o, Expect::stable);
+}
+
+// 6. Two particles head-on at 1 m/s without gravity: stable, and they pass through one another
+// unchanged. A lone particle's density is m W(0) = 0.45 rho0, the Tait pressure is clamped at 0 below
+// rho0, so nothing repels them (a limit of clamped-pressure WCSPH, stated here, not a crash).
+TEST(Extremes, TwoParticlesHeadOn) {
+  auto o = run_case("two_head_on", kTank,
+                    {"simulation.gravity=[0.0, 0.0]", "fluid.speed_of_sound=20.0",
+                     "fluid.box[0]={min=[0.05, 0.1], max=[0.06, 0.11], velocity=[1.0, 0.0]}",
+                     "fluid.box[1]={min=[0.14, 0.1], max=[0.15, 0.11], velocity=[-1.0, 0.0]}"});
+  EXPECT_EQ(o.run.fluid_particles, 2u);
+  expect(o, Expect::stable);
+  EXPECT_NEAR(o.last_max_speed, 1.0, 1e-3) << "no energy gained";
+}
+
+// 7. All particles in one grid cell (support = 12 spacings: the 10 x 10 block spans less than one
+// cell): every particle sees every other; stable.
+TEST(Extremes, AllParticlesInOneCell) {
+  auto o = run_case("one_cell", kTank, {"fluid.support=12.0", "domain.max=[0.24, 0.24]"});
+  expect(o, Expect::stable);
+}
+
+// 8. Initial overlap: a second block shifted by half a spacing into the first (local density about
+// twice rho0): the guard stops the run at once, naming the particle.
+TEST(Extremes, InitialOverlapHalfSpacing) {
+  auto o = run_case("overlap_half_spacing", kTank,
+                    {"fluid.box[1]={min=[0.005, 0.005], max=[0.105, 0.105]}"});
+  expect(o, Expect::guard_stops);
+  EXPECT_NE(o.run.message.find("particle "), std::string::npos) << o.run.message;
+}
+
+// 9. The block thrown at the right wall at 100 m/s (c = 200 m/s): the wall particles hold it, the
+// block piles up against them and the guard stops the run on the density error (25 % at step ~50),
+// naming the particle, before any particle leaves the domain.
+TEST(Extremes, ThrownOutAtHighSpeed) {
+  auto o = run_case("thrown_out", kTank, {"fluid.box[0].velocity=[100.0, 0.0]", "fluid.speed_of_sound=200.0"});
+  expect(o, Expect::guard_stops);
+  EXPECT_NE(o.run.message.find("particle "), std::string::npos) << o.run.message;
+}
+
+// 10. The tank 1e4 m from the origin: float64 matches the tank at the origin; in float32 the
+// positions are quantised to 1e-3 m (a tenth of the spacing), the density turns noisy and the guard
+// stops the run cleanly (observed at step ~150 of 180).
+TEST(Extremes, FarFromOriginFloat32AndFloat64) {
+  std::vector<std::string> far = {"domain.min=[10000.0, 10000.0]", "domain.max=[10000.2, 10000.2]",
+                                  "fluid.box[0].min=[10000.0, 10000.0]", "fluid.box[0].max=[10000.1, 10000.1]"};
+  auto at_origin = run_case("origin_fp64", kTank, {"simulation.precision=\"float64\""});
+  expect(at_origin, Expect::stable);
+  auto f64 = far;
+  f64.push_back("simulation.precision=\"float64\"");
+  auto o64 = run_case("far_fp64", kTank, f64);
+  expect(o64, Expect::stable);
+  EXPECT_NEAR(o64.last_max_speed, at_origin.last_max_speed, 0.05 * at_origin.last_max_speed + 1e-3);
+  auto o32 = run_case("far_fp32", kTank, far);
+  expect(o32, Expect::guard_stops);
+}
+
+// 11. A fluid layer one particle high on the floor: stable.
+TEST(Extremes, OneParticleThinLayer) {
+  auto o = run_case("thin_layer", kTank, {"fluid.box[0].max=[0.2, 0.01]", "fluid.speed_of_sound=14.0"});
+  EXPECT_EQ(o.run.fluid_particles, 20u);
+  expect(o, Expect::stable);
+}
+
+// 13. More particles than the device holds (a 3D box of 1e9 at 1 mm; the grid itself is fine):
+// refused before anything is allocated or written, exit 2, with the largest count that would fit.
+TEST(Extremes, LargestNRefusedCleanly) {
+  RunOptions opt;
+  opt.scene = io::load_scene_text(kTank, "huge.toml",
+                                  {"simulation.dimension=3", "simulation.gravity=[0.0, -9.81, 0.0]",
+                                   "fluid.spacing=1e-3", "fluid.box[0].min=[0.0, 0.0, 0.0]",
+                                   "fluid.box[0].max=[1.0, 1.0, 1.0]", "domain.min=[0.0, 0.0, 0.0]",
+                                   "domain.max=[1.0, 1.0, 1.0]"});
+  opt.out_dir = temp_dir("extremes_largest_n") + "/run";
+  RunResult r = run_simulation(opt);
+  std::printf("[largest_n] exit %d: %s\n", r.exit_code, r.message.c_str());
+  EXPECT_EQ(r.exit_code, 2) << r.message;
+  EXPECT_NE(r.message.find("fit"), std::string::npos) << r.message;
+  EXPECT_FALSE(std::filesystem::exists(opt.out_dir)) << "nothing written";
+}
+
+// 14. 3D versions (10 x 10 x 10 particles at 0.02 m in a 0.2 m box): fixed dt ten times the CFL
+// limit and the half-spacing overlap stop at the guard; cfl = 1 and two particles head-on are stable.
+const char* kBox3d = R"(
+[simulation]
+dimension = 3
+end_time = 0.05
+
+[fluid]
+spacing = 0.02
+
+[[fluid.box]]
+min = [0.0, 0.0, 0.0]
+max = [0.1, 0.1, 0.1]
+
+[domain]
+min = [0.0, 0.0, 0.0]
+max = [0.2, 0.2, 0.2]
+
+[output]
+every = 0.01
+)";
+
+TEST(Extremes, ThreeDimensional) {
+  auto fixed = run_case("3d_fixed_dt_10x_cfl", kBox3d, {"time_step.mode=\"fixed\"", "time_step.dt=5.8e-3"});
+  expect(fixed, Expect::guard_stops);
+  auto cfl = run_case("3d_cfl_1", kBox3d, {"time_step.cfl=0.99999"});
+  expect(cfl, Expect::stable);
+  auto overlap = run_case("3d_overlap_half_spacing", kBox3d,
+                          {"fluid.box[1]={min=[0.01, 0.01, 0.01], max=[0.11, 0.11, 0.11]}"});
+  expect(overlap, Expect::guard_stops);
+  auto pair = run_case("3d_two_head_on", kBox3d,
+                       {"simulation.gravity=[0.0, 0.0, 0.0]", "fluid.speed_of_sound=20.0",
+                        "fluid.box[0]={min=[0.04, 0.1, 0.1], max=[0.06, 0.12, 0.12], velocity=[1.0, 0.0, 0.0]}",
+                        "fluid.box[1]={min=[0.14, 0.1, 0.1], max=[0.16, 0.12, 0.12], velocity=[-1.0, 0.0, 0.0]}"});
+  EXPECT_EQ(pair.run.fluid_particles, 2u);
+  expect(pair, Expect::stable);
+}

@@ -1,0 +1,32 @@
+// Validation (ctest -L validation, about a minute on lavapipe): start-up of plane Poiseuille flow
+// (scenes/poiseuille_2d.toml, L/40) against the series of Morris, Fox & Zhu 1997 at several tau.
+#include "engine/cases.h"
+#include "engine/run.h"
+#include "io/scene.h"
+#include "tests/support/gpu_test.h"
+
+using namespace vksph;
+using vksph::test::source_path;
+using vksph::test::temp_dir;
+
+TEST(Validation, Poiseuille2dStartupAgainstMorris1997) {
+  RunOptions o;
+  o.scene = io::load_scene_file(source_path("scenes/poiseuille_2d.toml"));
+  o.out_dir = temp_dir("validation_poiseuille");
+  RunResult r = run_simulation(o);
+  ASSERT_EQ(r.exit_code, 0) << r.message;
+  EXPECT_EQ(r.fluid_particles, 800u);
+  auto p = cases::poiseuille(o.out_dir, 1e-4, 1e-6, 1e-3);
+  for (double tau : {0.05, 0.1, 0.2, 0.5, 1.0}) {
+    auto e = p.at_tau(tau);
+    std::printf("tau = %.3f: relative L2 error of u(y) %.2f %%\n", e.tau, 100 * e.l2);
+  }
+  std::printf("end: L2 %.2f %%, centre line u %.4g m/s against %.4g m/s; %llu steps, %.1f s wall\n",
+              100 * p.l2_error, p.u_max, p.u_max_exact, (unsigned long long)r.steps, r.wall_s);
+  // Measured on lavapipe (README "Validation"): 6.6 % at tau = 1, 4.3 % at tau = 0.1, centre line 4.7 %
+  // fast; 13.7 % at L/20, so first order in dx. The bounds leave ~20 % head room for another device.
+  EXPECT_LT(p.l2_error, 0.08);
+  EXPECT_LT(p.at_tau(0.1).l2, 0.055);
+  EXPECT_LT(p.at_tau(0.5).l2, 0.08);
+  EXPECT_NEAR(p.u_max / p.u_max_exact, 1.0, 0.06);
+}
