@@ -247,7 +247,16 @@ StudyFile load_study(const std::string& path) {
   if (!axes) throw StudyError(path + ":1:1: error: [axes] is required (at least one scene key with a list of values)");
   if (!axes->is_table()) throw fail(*axes, "axes must be a table: \"scene.key\" = [values]");
   std::map<std::string, std::vector<const toml::node*>> value_nodes;
-  for (auto&& [k, v] : *axes->as_table()) {
+  // toml++ iterates a table in key order; the grid follows the file's order.
+  std::vector<std::pair<const toml::key*, const toml::node*>> in_file;
+  for (auto&& [k, v] : *axes->as_table()) in_file.emplace_back(&k, &v);
+  std::sort(in_file.begin(), in_file.end(), [](const auto& a, const auto& b) {
+    const auto &x = a.first->source().begin, &y = b.first->source().begin;
+    return x.line != y.line ? x.line < y.line : x.column < y.column;
+  });
+  for (auto [kp, vp] : in_file) {
+    const toml::key& k = *kp;
+    const toml::node& v = *vp;
     Axis ax;
     ax.key = std::string(k.str());
     auto* a = v.as_array();

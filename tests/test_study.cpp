@@ -69,6 +69,12 @@ set = ["simulation.end_time=0.02"]
   ASSERT_EQ(pts[3].overrides.size(), 4u);
   EXPECT_EQ(pts[3].overrides[0], "simulation.end_time=0.02");
   EXPECT_EQ(pts[3].overrides[2], "simulation.kernel=\"wendland_c2\"");
+  // The grid follows the file's order of the axes, not the keys' alphabetical order.
+  auto s2 = study::load_study(write_study(dir, "case = \"hydrostatic\"\n[axes]\n\"fluid.support\" = [2.0]\n"
+                                               "\"fluid.eos\" = [\"tait\"]\n"));
+  ASSERT_EQ(s2.axes.size(), 2u);
+  EXPECT_EQ(s2.axes[0].key, "fluid.support");
+  EXPECT_EQ(study::grid_points(s2)[0].name, "support-2.0_eos-tait");
   Scene sc = study::point_scene(s, pts[3]);
   EXPECT_EQ(sc.fluid.spacing, 0.01);
   EXPECT_EQ(sc.simulation.kernel, Kernel::wendland_c2);

@@ -17,6 +17,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.ticker import FuncFormatter  # noqa: E402
 
 FIXED = ["particles", "steps", "mean_dt", "iterations", "error"]
 SERIES_KEYS = ("simulation.solver", "simulation.kernel")
@@ -51,6 +52,22 @@ def pareto(points):
             front.append((w, e))
             best = e
     return front
+
+
+def plain_ticks(ax):
+    """Log axes labelled 0.5, 2, 20 instead of 5x10^-1; minor ticks get numbers too (all of them on
+    an axis shorter than a decade and a half, else the 2s and 5s)."""
+    for axis, (lo, hi) in ((ax.xaxis, ax.get_xlim()), (ax.yaxis, ax.get_ylim())):
+        short = lo > 0 and hi / lo < 30
+
+        def minor(v, _, short=short):
+            if v <= 0:
+                return ""
+            lead = round(v / 10 ** math.floor(math.log10(v)), 6)
+            return f"{v:g}" if short or lead in (2.0, 5.0) else ""
+
+        axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+        axis.set_minor_formatter(FuncFormatter(minor))
 
 
 def fit_order(xs, ys):
@@ -112,6 +129,7 @@ def main():
                             xytext=(3, -8), textcoords="offset points", alpha=0.7)
     ax.set_xscale("log")
     ax.set_yscale("log")
+    plain_ticks(ax)
     ax.set_xlabel("wall time [s]")
     ax.set_ylabel("error [%]")
     ax.set_title(f"{title}: error against wall time")
@@ -131,17 +149,20 @@ def main():
             rs = sorted(rs, key=lambda r: number(r["fluid.spacing"]))
             xs = [number(r["fluid.spacing"]) for r in rs]
             ys = [number(r["error"]) for r in rs]
-            label = name
+            label, fit = name, None
             if len(set(xs)) >= 2 and all(y > 0 for y in ys):
                 order, c = fit_order(xs, ys)
                 if order is not None:
                     label += f"  (order {order:.2f})"
-                    xf = [min(xs), max(xs)]
-                    ax.plot(xf, [100 * c * x ** order for x in xf], "--", lw=1, alpha=0.6)
+                    fit = (order, c)
                     print(f"plot_study: {title} {name}: error ~ dx^{order:.2f}", file=sys.stderr)
-            ax.plot(xs, [100 * y for y in ys], "o", label=label)
+            (pts,) = ax.plot(xs, [100 * y for y in ys], "o", label=label)
+            if fit:
+                xf = [min(xs), max(xs)]
+                ax.plot(xf, [100 * fit[1] * x ** fit[0] for x in xf], "--", lw=1, color=pts.get_color())
         ax.set_xscale("log")
         ax.set_yscale("log")
+        plain_ticks(ax)
         ax.set_xlabel("particle spacing [m]")
         ax.set_ylabel("error [%]")
         ax.set_title(f"{title}: error against spacing")
