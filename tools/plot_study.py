@@ -108,7 +108,7 @@ def main():
         ax.plot([number(r["wall_s"]) for r in rs], [100 * number(r["error"]) for r in rs], "o-", label=name)
         if "fluid.spacing" in axes:
             for r in rs:
-                ax.annotate(r["fluid.spacing"], (number(r["wall_s"]), 100 * number(r["error"])), fontsize=7,
+                ax.annotate(f'{number(r["fluid.spacing"]):.3g}', (number(r["wall_s"]), 100 * number(r["error"])), fontsize=7,
                             xytext=(3, 3), textcoords="offset points")
     front = pareto([(number(r["wall_s"]), 100 * number(r["error"])) for r in ok])
     if front:
