@@ -4,11 +4,14 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "io/atomic_file.h"
+#include "io/run_dir.h"
 #include "tests/support/gpu_test.h"
 
 using namespace vksph;
@@ -186,4 +189,33 @@ TEST(StudyCli, BadStudyExitsTwoAndWritesNothing) {
   r = run_cli("study " + path + " -o " + dir + "/other");
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("not a vksph study"), std::string::npos) << r.output;
+}
+
+TEST(StudyLibrary, InterruptedStudyResumesThePointFromItsCheckpoint) {
+  auto dir = temp_dir("study_interrupted");
+  auto path = write_study(dir, "case = \"hydrostatic\"\nplot = false\nset = [\"simulation.end_time=0.02\"]\n"
+                               "[axes]\n\"fluid.spacing\" = [0.02, 0.01]\n");
+  std::atomic<int> signal{SIGINT};  // already raised: the first point stops after one step
+  study::StudyOptions o;
+  o.study_file = path;
+  o.out_dir = dir + "/out";
+  o.interrupt = &signal;
+  auto r = study::run_study(o);
+  EXPECT_EQ(r.exit_code, 128 + SIGINT) << r.message;
+  EXPECT_NE(r.message.find("run it again"), std::string::npos) << r.message;
+  auto rows = read_csv(o.out_dir + "/study.csv");
+  ASSERT_EQ(rows.size(), 2u) << "the interrupted point is recorded, the second not started";
+  EXPECT_EQ(rows[1].back(), "interrupted");
+  EXPECT_FALSE(std::filesystem::exists(o.out_dir + "/points/spacing-0.01"));
+
+  signal = 0;
+  r = study::run_study(o);
+  ASSERT_EQ(r.exit_code, 0) << r.message;
+  EXPECT_EQ(r.ran, 2);
+  rows = read_csv(o.out_dir + "/study.csv");
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[1].back(), "ok");
+  EXPECT_EQ(rows[2].back(), "ok");
+  auto info = io::read_run_json(o.out_dir + "/points/spacing-0.02");
+  EXPECT_EQ(info.value("resumed_from_step", 0), 1) << "continued from the checkpoint, not run again";
 }
