@@ -1,4 +1,4 @@
-// Validation (ctest -L validation, about a minute on lavapipe): the 2D Taylor-Green vortex at Re = 100
+// Validation (ctest -L validation, about 30 s on lavapipe): the 2D Taylor-Green vortex at Re = 100
 // (scenes/taylor_green_2d.toml: Wendland C2, support 4 spacings) against U exp(-8 pi^2 nu t / L^2).
 //
 // Plain WCSPH without a background pressure (the scene format has none) is open to the tensile
