@@ -83,6 +83,9 @@ struct StudyResult {
   std::string csv;     // DIR/study.csv
 };
 
+// Runs every point not finished before and writes DIR/study.csv after each. A point whose run failed
+// keeps status "failed: ..."; its error columns are still filled when the frames it wrote can be
+// measured (e.g. a dam break stopped by the guard after the front window).
 StudyResult run_study(const StudyOptions& options);
 
 }  // namespace vksph::study

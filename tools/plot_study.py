@@ -110,6 +110,14 @@ def main():
             for r in rs:
                 ax.annotate(f'{number(r["fluid.spacing"]):.3g}', (number(r["wall_s"]), 100 * number(r["error"])), fontsize=7,
                             xytext=(3, 3), textcoords="offset points")
+    stopped = [r for r in rows if r["status"].startswith("failed") and number(r["error"]) and number(r["wall_s"])]
+    if stopped:
+        ax.scatter([number(r["wall_s"]) for r in stopped], [100 * number(r["error"]) for r in stopped], marker="x",
+                   color="k", label="run stopped by the guard after the measured window")
+        if "fluid.spacing" in axes:
+            for r in stopped:
+                ax.annotate(f'{number(r["fluid.spacing"]):.3g}', (number(r["wall_s"]), 100 * number(r["error"])),
+                            fontsize=7, xytext=(3, 3), textcoords="offset points")
     front = pareto([(number(r["wall_s"]), 100 * number(r["error"])) for r in ok])
     if front:
         ax.plot([p[0] for p in front], [p[1] for p in front], "k--", lw=1, alpha=0.6, zorder=0)
