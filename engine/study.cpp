@@ -604,13 +604,14 @@ StudyResult run_study(const StudyOptions& o) {
       row.status = "failed: refused: " + first_line(r.message);
     } else {
       row.status = r.status.rfind("failed", 0) == 0 ? r.status : "failed: " + first_line(r.message);
-      // A run the guard stopped after the measured window still has a metric: kept beside the status.
-      try {
-        Metrics m = evaluate(s, sc, pdir);
-        row.error = num(m.error);
-        for (size_t k = 0; k < m.secondary.size(); ++k) row.secondary[k] = num(m.secondary[k]);
-      } catch (const std::exception&) {
-      }
+      // A dam break the guard stopped after the front passed the measured window still has its
+      // metric (kept beside the status); the other cases measure at end_time, which it never reached.
+      if (s.case_name == "dam_break_front") try {
+          Metrics m = evaluate(s, sc, pdir);
+          row.error = num(m.error);
+          for (size_t k = 0; k < m.secondary.size(); ++k) row.secondary[k] = num(m.secondary[k]);
+        } catch (const std::exception&) {
+        }
     }
     if (row.status != "ok") ++res.failed;
     log(tag + ": " + row.status + (row.error.empty() ? "" : ", error " + row.error) +

@@ -84,8 +84,8 @@ struct StudyResult {
 };
 
 // Runs every point not finished before and writes DIR/study.csv after each. A point whose run failed
-// keeps status "failed: ..."; its error columns are still filled when the frames it wrote can be
-// measured (e.g. a dam break stopped by the guard after the front window).
+// keeps status "failed: ..."; a dam break's error columns are still filled when its front passed the
+// measured window before the run stopped.
 StudyResult run_study(const StudyOptions& options);
 
 }  // namespace vksph::study

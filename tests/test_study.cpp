@@ -138,6 +138,7 @@ set = ["simulation.end_time=0.02"]
   EXPECT_GT(std::stod(rows[1][err]), 0);
   EXPECT_LT(std::stod(rows[1][err]), 1);
   EXPECT_EQ(rows[2][st].rfind("failed: density error", 0), 0u) << rows[2][st];
+  EXPECT_EQ(rows[2][err], "") << "a hydrostatic run stopped at its first step has no error";
   EXPECT_EQ(rows[3][np], "100");
   EXPECT_EQ(rows[3][st], "ok");
   EXPECT_GT(std::stod(rows[3][column(h, "device_memory")]), 0);
