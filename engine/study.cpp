@@ -386,7 +386,9 @@ void fill_from_run_dir(Row& r, const Scene& sc, const std::string& dir) {
   r.particles = num(fluid);
   r.steps = num(steps);
   r.mean_dt = steps > 0 ? num(t / steps) : "";
-  r.iterations = num(log_column_mean(dir + "/log.csv", "iterations"));
+  // Solver iterations per step: log.csv's mean_iterations (per frame interval) where the run has it.
+  double it = log_column_mean(dir + "/log.csv", "mean_iterations");
+  r.iterations = num(std::isfinite(it) ? it : log_column_mean(dir + "/log.csv", "iterations"));
   r.wall_s = num(get("wall_s"));
   double ms = 0;
   if (j.contains("pass_ms"))
