@@ -3,8 +3,7 @@
 // cleanly: exit 1, one message naming step, time, pass (and the particle when one is to blame), every
 // earlier frame readable. Never a crash, a hang, a NaN written as data, or output that says nothing.
 // Tiny 2D scenes (tens to hundreds of particles, 0.05 s) keep the suite short.
-// Not here yet: 12 (PCISPH eta = 1e-5, the iteration cap: needs the PCISPH solver) and 15 (the
-// 100 000-step hydrostatic tank: hours on lavapipe; run it by hand, README "Extremes").
+// Not here: 15 (the 100 000-step hydrostatic tank: ~25 minutes on lavapipe; by hand, README "Extremes").
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -205,6 +204,17 @@ TEST(Extremes, OneParticleThinLayer) {
   auto o = run_case("thin_layer", kTank, {"fluid.box[0].max=[0.2, 0.01]", "fluid.speed_of_sound=14.0"});
   EXPECT_EQ(o.run.fluid_particles, 20u);
   expect(o, Expect::stable);
+}
+
+// 12. PCISPH with eta = 1e-5: every step ends at the iteration cap (pcisph.max_iterations) above eta.
+// With pcisph.max_failed_steps = 5 the guard stops the run after 5 such steps, naming the pass.
+TEST(Extremes, PcisphEtaBelowReach) {
+  auto o = run_case("pcisph_eta_1e-5", kTank,
+                    {"simulation.solver=\"pcisph\"", "pcisph.max_density_error=1e-5", "pcisph.max_iterations=10",
+                     "pcisph.max_failed_steps=5"});
+  expect(o, Expect::guard_stops);
+  EXPECT_NE(o.run.message.find("pcisph_correct_pressure"), std::string::npos) << o.run.message;
+  EXPECT_LE(o.run.steps, 6u);
 }
 
 // 13. More particles than the device holds (a 3D box of 1e9 at 1 mm; the grid itself is fine):
