@@ -23,8 +23,8 @@ TEST(Validation, Poiseuille2dStartupAgainstMorris1997) {
   }
   std::printf("end: L2 %.2f %%, centre line u %.4g m/s against %.4g m/s; %llu steps, %.1f s wall\n",
               100 * p.l2_error, p.u_max, p.u_max_exact, (unsigned long long)r.steps, r.wall_s);
-  // Measured on lavapipe (README "Validation"): 6.6 % at tau = 1, 4.3 % at tau = 0.1, centre line 4.7 %
-  // fast; 13.7 % at L/20, so first order in dx. The bounds leave ~20 % head room for another device.
+  // Measured on lavapipe (README "Validation"): 6.5 % at tau = 1, 4.6 % at tau = 0.1, centre line 4.6 %
+  // fast; 13.4 % at L/20, so first order in dx. The bounds leave ~20 % head room for another device.
   EXPECT_LT(p.l2_error, 0.08);
   EXPECT_LT(p.at_tau(0.1).l2, 0.055);
   EXPECT_LT(p.at_tau(0.5).l2, 0.08);
