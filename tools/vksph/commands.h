@@ -23,6 +23,7 @@ Command devices_command();
 Command run_command();
 Command check_command();
 Command surface_command();
+Command study_command();
 Command bench_command();
 std::vector<Command> all_commands();
 
