@@ -247,7 +247,10 @@ RunResult run_simulation(const RunOptions& opt) {
 
   try {
     if (!ckpt) emit_frame(false);
-    double next_out = frame_index * every;
+    // the next output time after t (an interrupt writes a frame between output times, so this
+    // goes by time, not by frame index: a resumed run keeps every regular output time)
+    auto next_output_after = [&](double t) { return (std::floor(t / every + 1e-9) + 1) * every; };
+    double next_out = next_output_after(sim->time());
     double next_ck = ck_every > 0 ? (std::floor(sim->time() / ck_every + 1e-9) + 1) * ck_every : INFINITY;
     const double first_dt = sim->next_dt().dt;
     uint64_t steps_this_run = 0;
@@ -319,7 +322,7 @@ RunResult run_simulation(const RunOptions& opt) {
 
       if (lands && std::abs(sim->time() - next_out) < 1e-12 * std::max(1.0, end)) {
         emit_frame(false);
-        next_out = frame_index * every;
+        next_out = next_output_after(sim->time());
       } else if (lands && sim->time() >= end * (1 - 1e-12)) {
         emit_frame(false);
       }

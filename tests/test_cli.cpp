@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -231,6 +232,15 @@ TEST(Run, ResumeIsBitwiseEqualToAStraightRunAndRefusesAnotherScene) {
   EXPECT_TRUE(fa.points == fb.points) << "positions bitwise equal after resume";
   EXPECT_TRUE(arr(fa, "velocity").real == arr(fb, "velocity").real);
   EXPECT_TRUE(arr(fa, "pressure").real == arr(fb, "pressure").real);
+  // every regular output time survives the interruption (the stop adds its own frame between them)
+  auto times = [](const std::string& pvd) {
+    std::vector<double> t;
+    for (const auto& e : io::PvdSeries::read_pvd(pvd)) t.push_back(e.time);
+    return t;
+  };
+  std::vector<double> ta = times(straight.out_dir + "/particles.pvd"), tb = times(first.out_dir + "/particles.pvd");
+  for (double t : ta) EXPECT_NE(std::find(tb.begin(), tb.end(), t), tb.end()) << "output time " << t << " lost";
+  EXPECT_LE(tb.size(), ta.size() + 1);
 
   auto r = run_cli("run " + source_path("scenes/hydrostatic_tank_2d.toml") + " --resume " + first.out_dir);
   EXPECT_EQ(r.status, 2) << r.output;
