@@ -214,7 +214,7 @@ TEST(Run, ResumeIsBitwiseEqualToAStraightRunAndRefusesAnotherScene) {
 
   RunOptions first = straight;
   first.out_dir = base + "/resumed";
-  first.max_steps = a.steps / 2;
+  first.max_steps = a.steps / 2 + 1;  // between output times
   RunResult b1 = run_simulation(first);
   ASSERT_EQ(b1.status, "interrupted") << b1.message;
   RunOptions second = first;
