@@ -64,11 +64,13 @@ TEST(Validation, HydrostaticTankPcisph) {
   EXPECT_GT(worst, 0.0) << "the bottom of a still tank is compressed";
 }
 
-// WCSPH (issue #4 asks for 3 %; measured here: 8.2 % after 3 s, see README "Validation").
+// WCSPH (issue #4): pressure within 3 % after settling. Artificial viscosity (alpha 0.15) only acts
+// on moving particles, so it shortens the settling without biasing the state at rest; with alpha
+// 0.05 the tank still rings after 3 s (8 % error, README "Measured").
 TEST(Validation, HydrostaticTankWcsph) {
-  TankResult t = run_tank({"simulation.end_time=3.0"}, "validation_hydrostatic_wcsph");
+  TankResult t = run_tank({"simulation.end_time=3.0", "fluid.artificial_alpha=0.15"}, "validation_hydrostatic_wcsph");
   ASSERT_EQ(t.run.exit_code, 0) << t.run.message;
-  EXPECT_LT(t.h.mean_error, 0.10);
+  EXPECT_LT(t.h.mean_error, 0.03);
   EXPECT_LT(t.h.max_speed, 0.05 * std::sqrt(9.81 * 0.4));
   EXPECT_LT(std::abs(t.h.surface_drift), 0.01);
   EXPECT_EQ(t.lost, 0);

@@ -1,0 +1,49 @@
+// Extremes, case 15 (ctest -L extremes; ~25 minutes on lavapipe): the hydrostatic tank for more
+// than 100 000 steps. Expected: stable, no particle lost, the free surface drifts less than a tenth
+// of a spacing, the water stays still, and the mechanical energy never rises above its start.
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "engine/cases.h"
+#include "engine/run.h"
+#include "io/scene.h"
+#include "tests/support/gpu_test.h"
+
+using namespace vksph;
+using vksph::test::source_path;
+using vksph::test::temp_dir;
+
+TEST(Extremes, HydrostaticTankForAHundredThousandSteps) {
+  RunOptions o;
+  o.scene = io::load_scene_file(source_path("tests/scenes/hydrostatic_tank_2d.toml"),
+                                {"simulation.end_time=15.0", "output.every=1.0", "fluid.artificial_alpha=0.15"});
+  o.out_dir = temp_dir("extremes_long_run");
+  RunResult r = run_simulation(o);
+  ASSERT_EQ(r.exit_code, 0) << r.message;
+  EXPECT_GE(r.steps, 100000u);
+  auto h = cases::hydrostatic(o.out_dir, 1000.0, 9.81, 0.01, 0.0);
+  std::printf("%llu steps, %.0f s wall: mean pressure error %.2f %%, max |v| %.4f m/s, surface drift %.5f m\n",
+              (unsigned long long)r.steps, r.wall_s, 100 * h.mean_error, h.max_speed, h.surface_drift);
+  EXPECT_LT(std::abs(h.surface_drift), 0.001) << "drift bound: a tenth of a spacing";
+  EXPECT_LT(h.max_speed, 0.05 * std::sqrt(9.81 * 0.4));
+  EXPECT_LT(h.mean_error, 0.05);
+  // log.csv: kinetic_energy (col 8) + potential_energy (col 9), lost_particles (col 10)
+  std::ifstream log(o.out_dir + "/log.csv");
+  std::string line;
+  std::getline(log, line);
+  double e0 = NAN, emax = -INFINITY;
+  int rows = 0;
+  while (std::getline(log, line)) {
+    std::stringstream ss(line);
+    std::vector<std::string> c;
+    for (std::string x; std::getline(ss, x, ',');) c.push_back(x);
+    ASSERT_GT(c.size(), 10u);
+    double e = std::stod(c[8]) + std::stod(c[9]);
+    if (rows++ == 0) e0 = e;
+    emax = std::max(emax, e);
+    EXPECT_EQ(std::stod(c[10]), 0) << "no particle lost, t = " << c[0];
+  }
+  EXPECT_GE(rows, 16);
+  EXPECT_LE(emax, e0 + 1e-4 * std::abs(e0)) << "mechanical energy rose above its start";
+}
