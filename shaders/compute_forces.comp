@@ -42,6 +42,23 @@ real3 viscous(real3 r, real rlen, real3 vij, real mj, real rhoi, real rhoj) {
   return real3(0.0);
 }
 
+// No slip at the wall face, not at the first wall layer: the wall particle's velocity is extrapolated,
+// v_b = -(d_b / d_i) v_i, so v_i - v_b = beta v_i, beta = min(1 + d_b / d_i, 1.5) (Morris, Fox & Zhu
+// 1997, eq. 30); d_b, d_i are the distances of the wall and fluid particles from the domain face.
+// Obstacle particles (inside the domain) keep beta = 1.
+real no_slip_factor(real3 xi, real3 xb) {
+  real beta = 1.0;
+  for (int a = 0; a < int(DIMENSION); ++a) {
+    if (is_periodic(uint(a))) continue;
+    real lo = P.domain_min[a], hi = P.domain_max[a], db = 0.0, di = 0.0;
+    if (xb[a] < lo) { db = lo - xb[a]; di = xi[a] - lo; }
+    else if (xb[a] > hi) { db = xb[a] - hi; di = hi - xi[a]; }
+    else continue;
+    beta = max(beta, di > 0.0 ? min(1.0 + db / di, 1.5) : 1.5);
+  }
+  return beta;
+}
+
 void main() {
   uint i = global_index();
   if (i >= pc.n) return;
@@ -75,7 +92,7 @@ void main() {
       if (CLAMP_PRESSURE == 1u) pb = max(pb, 0.0);
       if (SOLVER == SOLVER_WCSPH) a_p -= psi * (pi_rho2 + pb / (rhoi * rhoi)) * kernel_grad(r, rlen);
       if (VISCOSITY == VISCOSITY_LAMINAR || VISCOSITY == VISCOSITY_MULLER2003)
-        a_v += viscous(r, rlen, vi, psi, rhoi, P.rest_density);
+        a_v += viscous(r, rlen, no_slip_factor(xi.xyz, xi.xyz - r) * vi, psi, rhoi, P.rest_density);
     NEIGHBOUR_LOOP_END
   }
   real3 a = P.gravity.xyz + a_p + a_v;

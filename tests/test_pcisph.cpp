@@ -98,7 +98,18 @@ PcisphOracle oracle(const Model& m, const std::vector<Vec3>& x, const std::vecto
     }
     for (const auto& b : xb) {
       double len = dist(x[i], b, &r);
-      if (len < H) laminar(i, r, len, v[i], rho0 * Vb, rho0);
+      if (len < H) {
+        // Morris, Fox & Zhu 1997 no-slip extrapolation at the domain walls
+        double beta = 1.0;
+        for (int a = 0; a < m.dimension; ++a) {
+          double lo = s.domain.min[a], hi = s.domain.max[a], db, di;
+          if (b[a] < lo) db = lo - b[a], di = x[i][a] - lo;
+          else if (b[a] > hi) db = b[a] - hi, di = hi - x[i][a];
+          else continue;
+          beta = std::max(beta, di > 0 ? std::min(1.0 + db / di, 1.5) : 1.5);
+        }
+        laminar(i, r, len, {beta * v[i][0], beta * v[i][1], beta * v[i][2]}, rho0 * Vb, rho0);
+      }
     }
     if (m.dimension == 2) a_np[i][2] = 0;
   }

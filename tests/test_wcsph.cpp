@@ -53,6 +53,20 @@ double dist(const Vec3& x, const Vec3& y, Vec3* r) {
   return std::sqrt((*r)[0] * (*r)[0] + (*r)[1] * (*r)[1] + (*r)[2] * (*r)[2]);
 }
 
+// Morris, Fox & Zhu 1997 no-slip extrapolation at the domain walls: v_i - v_b = beta v_i.
+double no_slip_factor(const Scene& s, int dim, const Vec3& xi, const Vec3& xb) {
+  double beta = 1.0;
+  for (int a = 0; a < dim; ++a) {
+    if (s.domain.periodic[a]) continue;
+    double lo = s.domain.min[a], hi = s.domain.max[a], db, di;
+    if (xb[a] < lo) db = lo - xb[a], di = xi[a] - lo;
+    else if (xb[a] > hi) db = xb[a] - hi, di = hi - xi[a];
+    else continue;
+    beta = std::max(beta, di > 0 ? std::min(1.0 + db / di, 1.5) : 1.5);
+  }
+  return beta;
+}
+
 // DESIGN.md §2 compute_density / compute_forces, written out plainly in double precision.
 Oracle oracle(const Model& m, const std::vector<Vec3>& x, const std::vector<Vec3>& v, const std::vector<Vec3>& xb) {
   const Scene& s = m.scene;
@@ -136,7 +150,10 @@ Oracle oracle(const Model& m, const std::vector<Vec3>& x, const std::vector<Vec3
       if (m.clamp_pressure) pb = std::max(pb, 0.0);
       double c = -psi * (o.p[i] + pb) / (o.rho[i] * o.rho[i]);
       add({c * g[0], c * g[1], c * g[2]});
-      if (s.fluid.viscosity_model != ViscosityModel::artificial) add(visc(r, len, v[i], psi, rho0));
+      if (s.fluid.viscosity_model != ViscosityModel::artificial) {
+        double beta = no_slip_factor(s, m.dimension, x[i], b);
+        add(visc(r, len, {beta * v[i][0], beta * v[i][1], beta * v[i][2]}, psi, rho0));
+      }
     }
     if (m.dimension == 2) acc[2] = 0;
     o.a[i] = acc;

@@ -23,10 +23,11 @@ TEST(Validation, Poiseuille2dStartupAgainstMorris1997) {
   }
   std::printf("end: L2 %.2f %%, centre line u %.4g m/s against %.4g m/s; %llu steps, %.1f s wall\n",
               100 * p.l2_error, p.u_max, p.u_max_exact, (unsigned long long)r.steps, r.wall_s);
-  // Measured on lavapipe (README "Validation"): 6.5 % at tau = 1, 4.6 % at tau = 0.1, centre line 4.6 %
-  // fast; 13.4 % at L/20, so first order in dx. The bounds leave ~20 % head room for another device.
-  EXPECT_LT(p.l2_error, 0.08);
-  EXPECT_LT(p.at_tau(0.1).l2, 0.055);
-  EXPECT_LT(p.at_tau(0.5).l2, 0.08);
-  EXPECT_NEAR(p.u_max / p.u_max_exact, 1.0, 0.06);
+  // Measured on lavapipe with the wall velocity extrapolated to no slip at the face (Morris 1997):
+  // 2.0 % at tau = 1, 2.3 % at tau = 0.1, centre line 1.4 % fast (with no slip at the first wall layer
+  // it was 6.5 %, 4.6 %, 4.6 %). The bounds leave ~25 % head room for another device.
+  EXPECT_LT(p.l2_error, 0.025);
+  EXPECT_LT(p.at_tau(0.1).l2, 0.03);
+  EXPECT_LT(p.at_tau(0.5).l2, 0.025);
+  EXPECT_NEAR(p.u_max / p.u_max_exact, 1.0, 0.02);
 }
