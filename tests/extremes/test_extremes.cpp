@@ -3,7 +3,7 @@
 // cleanly: exit 1, one message naming step, time, pass (and the particle when one is to blame), every
 // earlier frame readable. Never a crash, a hang, a NaN written as data, or output that says nothing.
 // Tiny 2D scenes (tens to hundreds of particles, 0.05 s) keep the suite short.
-// Not here: 15 (the 100 000-step hydrostatic tank: ~25 minutes on lavapipe; by hand, README "Extremes").
+// Case 15 (the 100 000-step hydrostatic tank, ~17 minutes) is in tests/extremes/test_long_run.cpp.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -270,4 +270,36 @@ TEST(Extremes, ThreeDimensional) {
                         "fluid.box[1]={min=[0.14, 0.1, 0.1], max=[0.16, 0.12, 0.12], velocity=[-1.0, 0.0, 0.0]}"});
   EXPECT_EQ(pair.run.fluid_particles, 2u);
   expect(pair, Expect::stable);
+}
+
+// 14, continued: 3D versions of 3, 4, 5, 7, 9 and 11 in the same 3D box (c derived: 14 m/s).
+TEST(Extremes, ThreeDimensionalSoundViscosityFewParticles) {
+  auto slow = run_case("3d_sound_x0.1", kBox3d, {"fluid.speed_of_sound=1.4"});
+  expect(slow, Expect::guard_stops);
+  auto fast = run_case("3d_sound_x10", kBox3d, {"fluid.speed_of_sound=140.0"});
+  expect(fast, Expect::stable);
+  auto inviscid = run_case("3d_viscosity_0", kBox3d, {"fluid.viscosity=0.0"});
+  expect(inviscid, Expect::stable);
+  auto thick = run_case("3d_viscosity_1", kBox3d, {"fluid.viscosity=1.0", "fluid.viscosity_model=\"laminar\""});
+  expect(thick, Expect::stable);
+  EXPECT_LT(thick.last_max_speed, 0.05);
+  auto one = run_case("3d_one_particle", kBox3d,
+                      {"fluid.box[0].min=[0.08, 0.08, 0.08]", "fluid.box[0].max=[0.1, 0.1, 0.1]",
+                       "fluid.speed_of_sound=14.0"});
+  EXPECT_EQ(one.run.fluid_particles, 1u);
+  expect(one, Expect::stable);
+  auto layer = run_case("3d_thin_layer", kBox3d,
+                        {"fluid.box[0].max=[0.2, 0.02, 0.2]", "fluid.speed_of_sound=14.0"});
+  EXPECT_EQ(layer.run.fluid_particles, 100u);
+  expect(layer, Expect::stable);
+}
+
+TEST(Extremes, ThreeDimensionalOneCellAndThrown) {
+  // support 6 spacings = 0.12 m: the 0.1 m block lies inside one grid cell
+  auto cell = run_case("3d_one_cell", kBox3d, {"fluid.support=6.0", "domain.max=[0.24, 0.24, 0.24]"});
+  expect(cell, Expect::stable);
+  auto thrown = run_case("3d_thrown_out", kBox3d,
+                         {"fluid.box[0].velocity=[100.0, 0.0, 0.0]", "fluid.speed_of_sound=200.0"});
+  expect(thrown, Expect::guard_stops);
+  EXPECT_NE(thrown.run.message.find("particle "), std::string::npos) << thrown.run.message;
 }
