@@ -5,12 +5,6 @@
 namespace vksph {
 namespace {
 
-const io::PointArray* array(const io::Frame& f, const char* name) {
-  for (const auto& a : f.arrays)
-    if (a.name == name) return &a;
-  return nullptr;
-}
-
 struct Sample {
   double shepard = 0, pressure = 0;
   Vec3 velocity{};
@@ -18,9 +12,9 @@ struct Sample {
 
 // sum_j (m / rho_j) f_j W(|x - x_j|) and the Shepard sum sum_j (m / rho_j) W.
 Sample interpolate(const Model& m, const io::Frame& f, const Vec3& x) {
-  const auto* rho = array(f, "density");
-  const auto* p = array(f, "pressure");
-  const auto* v = array(f, "velocity");
+  const auto* rho = f.find("density");
+  const auto* p = f.find("pressure");
+  const auto* v = f.find("velocity");
   Sample s;
   const Kernel k = m.scene.simulation.kernel;
   for (size_t j = 0; j < f.count(); ++j) {

@@ -133,25 +133,14 @@ std::string find_refdata(const std::string& study_path, const std::string& name)
 
 // Mean of one numeric column of log.csv over the rows after t = 0 (NaN when absent).
 double log_column_mean(const std::string& path, const std::string& column) {
-  std::ifstream in(path);
-  std::string line;
-  if (!std::getline(in, line)) return NAN;
-  std::vector<std::string> head;
-  std::stringstream hs(line);
-  for (std::string c; std::getline(hs, c, ',');) head.push_back(c);
-  auto it = std::find(head.begin(), head.end(), column);
-  if (it == head.end()) return NAN;
-  size_t col = size_t(it - head.begin());
+  auto cols = io::read_csv_columns(path);
+  auto it = cols.find(column);
+  if (it == cols.end() || !cols.count("t")) return NAN;
+  const auto& t = cols["t"];
   double sum = 0;
   int n = 0;
-  while (std::getline(in, line)) {
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
-    if (cells.size() <= col || cells[0] == "0") continue;
-    sum += std::atof(cells[col].c_str());
-    ++n;
-  }
+  for (size_t k = 0; k < it->second.size(); ++k)
+    if (t[k] != 0 && std::isfinite(it->second[k])) sum += it->second[k], ++n;
   return n ? sum / n : NAN;
 }
 

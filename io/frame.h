@@ -23,6 +23,11 @@ struct Frame {
   std::vector<double> points;      // 3 per point [m], z = 0 in 2D
   std::vector<PointArray> arrays;  // id, velocity, density, pressure, then the requested extras
   size_t count() const { return points.size() / 3; }
+  const PointArray* find(const std::string& name) const {
+    for (const auto& a : arrays)
+      if (a.name == name) return &a;
+    return nullptr;
+  }
 };
 
 }  // namespace vksph::io

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 
 #include "io/atomic_file.h"
@@ -195,6 +196,27 @@ CsvLog CsvLog::resume(const std::string& path, double keep_rows_with_t_le, std::
   }
   log.write();
   return log;
+}
+
+std::map<std::string, std::vector<double>> read_csv_columns(const std::string& path) {
+  std::map<std::string, std::vector<double>> out;
+  std::ifstream in(path);
+  std::string line;
+  if (!std::getline(in, line)) return out;
+  std::vector<std::string> head;
+  std::stringstream hs(line);
+  for (std::string c; std::getline(hs, c, ',');) head.push_back(c), out[c];
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::string cell;
+    for (const auto& name : head) {
+      if (!std::getline(ss, cell, ',')) cell.clear();
+      char* end = nullptr;
+      double v = std::strtod(cell.c_str(), &end);
+      out[name].push_back(end != cell.c_str() && *end == '\0' ? v : std::numeric_limits<double>::quiet_NaN());
+    }
+  }
+  return out;
 }
 
 }  // namespace vksph::io

@@ -3,6 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -28,6 +29,10 @@ void prepare_run_dir(const std::string& dir);
 void write_run_json(const std::string& dir, const nlohmann::json& j);
 // Parses DIR/run.json; throws std::runtime_error naming the file.
 nlohmann::json read_run_json(const std::string& dir);
+
+// The columns of a CSV with a header row (log.csv, probes.csv) by name; cells that are not numbers
+// (dt_limit) read as NaN. Empty when the file cannot be read.
+std::map<std::string, std::vector<double>> read_csv_columns(const std::string& path);
 
 // A CSV table kept in memory and rewritten atomically, whole, on every append (log.csv,
 // probes.csv). Numbers are printed with %.9g; the first column is the simulated time t. Columns

@@ -88,8 +88,7 @@ void main() {
     real psi = P.rest_density * P.boundary_volume;
     NEIGHBOUR_LOOP_BEGIN(xi.xyz, boundary_position, boundary_cell_start, boundary_cell_end)
       real rlen = sqrt(r2);
-      real pb = pressure[i] - rhoi * dot(P.gravity.xyz, r);
-      if (CLAMP_PRESSURE == 1u) pb = max(pb, 0.0);
+      real pb = wall_pressure(pressure[i], rhoi, r);
       if (SOLVER == SOLVER_WCSPH) a_p -= psi * (pi_rho2 + pb / (rhoi * rhoi)) * kernel_grad(r, rlen);
       if (VISCOSITY == VISCOSITY_LAMINAR || VISCOSITY == VISCOSITY_MULLER2003)
         a_v += viscous(r, rlen, no_slip_factor(xi.xyz, xi.xyz - r) * vi, psi, rhoi, P.rest_density);

@@ -39,8 +39,7 @@ void main() {
   if (BOUNDARY == BOUNDARY_PARTICLES && P.boundary_count > 0u) {
     real psi = P.rest_density * P.boundary_volume;
     NEIGHBOUR_LOOP_BEGIN(xi.xyz, boundary_position, boundary_cell_start, boundary_cell_end)
-      real pb = pressure[i] - rhoi * dot(P.gravity.xyz, r);
-      if (CLAMP_PRESSURE == 1u) pb = max(pb, 0.0);
+      real pb = wall_pressure(pressure[i], rhoi, r);
       a -= psi * (pi_rho2 + pb / (rhoi * rhoi)) * kernel_grad(r, sqrt(r2));
     NEIGHBOUR_LOOP_END
   }

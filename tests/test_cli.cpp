@@ -27,12 +27,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const io::PointArray& arr(const io::Frame& f, const std::string& n) {
-  for (const auto& a : f.arrays)
-    if (a.name == n) return a;
-  throw std::runtime_error("no array " + n);
-}
-
 // Every frame the PVD lists opens, with the contract arrays and a constant point count.
 size_t check_series(const std::string& dir) {
   auto entries = io::PvdSeries::read_pvd(dir + "/particles.pvd");
@@ -44,7 +38,7 @@ size_t check_series(const std::string& dir) {
     EXPECT_EQ(f.count(), count) << e.file;
     EXPECT_GT(e.time, last_t) << "times increase";
     last_t = e.time;
-    for (const char* name : {"id", "velocity", "density", "pressure"}) EXPECT_NO_THROW(arr(f, name)) << name;
+    for (const char* name : {"id", "velocity", "density", "pressure"}) EXPECT_NO_THROW(vksph::test::point_array(f, name)) << name;
     for (double x : f.points) EXPECT_TRUE(std::isfinite(x));
   }
   return entries.size();
@@ -230,8 +224,8 @@ TEST(Run, ResumeIsBitwiseEqualToAStraightRunAndRefusesAnotherScene) {
   io::Frame fa = io::read_vtu(straight.out_dir + "/" + last_a.file), fb = io::read_vtu(first.out_dir + "/" + last_b.file);
   ASSERT_EQ(fa.points.size(), fb.points.size());
   EXPECT_TRUE(fa.points == fb.points) << "positions bitwise equal after resume";
-  EXPECT_TRUE(arr(fa, "velocity").real == arr(fb, "velocity").real);
-  EXPECT_TRUE(arr(fa, "pressure").real == arr(fb, "pressure").real);
+  EXPECT_TRUE(vksph::test::point_array(fa, "velocity").real == vksph::test::point_array(fb, "velocity").real);
+  EXPECT_TRUE(vksph::test::point_array(fa, "pressure").real == vksph::test::point_array(fb, "pressure").real);
   // every regular output time survives the interruption (the stop adds its own frame between them)
   auto times = [](const std::string& pvd) {
     std::vector<double> t;

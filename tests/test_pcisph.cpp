@@ -16,12 +16,6 @@ using vksph::test::GpuTest;
 
 namespace {
 
-const io::PointArray& arr(const io::Frame& f, const std::string& n) {
-  for (const auto& a : f.arrays)
-    if (a.name == n) return a;
-  throw std::runtime_error("no array " + n);
-}
-
 Scene pcisph_scene(int dim, Kernel k, Precision prec, int iterations) {
   Scene s;
   s.source = "pcisph oracle";
@@ -99,15 +93,7 @@ PcisphOracle oracle(const Model& m, const std::vector<Vec3>& x, const std::vecto
     for (const auto& b : xb) {
       double len = dist(x[i], b, &r);
       if (len < H) {
-        // Morris, Fox & Zhu 1997 no-slip extrapolation at the domain walls
-        double beta = 1.0;
-        for (int a = 0; a < m.dimension; ++a) {
-          double lo = s.domain.min[a], hi = s.domain.max[a], db, di;
-          if (b[a] < lo) db = lo - b[a], di = x[i][a] - lo;
-          else if (b[a] > hi) db = b[a] - hi, di = hi - x[i][a];
-          else continue;
-          beta = std::max(beta, di > 0 ? std::min(1.0 + db / di, 1.5) : 1.5);
-        }
+        double beta = vksph::test::no_slip_factor(s, m.dimension, x[i], b);
         laminar(i, r, len, {beta * v[i][0], beta * v[i][1], beta * v[i][2]}, rho0 * Vb, rho0);
       }
     }
@@ -193,8 +179,8 @@ TEST_P(PcisphLoop, IterationsMatchBruteForce) {
   EXPECT_TRUE(sim.stats().pcisph_failed) << "eta 1e-9 cannot be met";
   PcisphOracle o = oracle(m, ps.position, ps.velocity, xb, dt, iterations);
   io::Frame f = sim.frame(1);
-  const auto& p = arr(f, "pressure").real;
-  const auto& vel = arr(f, "velocity").real;
+  const auto& p = vksph::test::point_array(f, "pressure").real;
+  const auto& vel = vksph::test::point_array(f, "velocity").real;
   const double pmax = *std::max_element(o.p.begin(), o.p.end());
   ASSERT_GT(pmax, 0) << "the compressed cloud must build pressure, or the test checks nothing";
   const double tol = prec == Precision::float64 ? 1e-10 : 3e-5 * iterations;

@@ -13,12 +13,6 @@ using vksph::test::GpuTest;
 
 namespace {
 
-const io::PointArray& arr(const io::Frame& f, const std::string& n) {
-  for (const auto& a : f.arrays)
-    if (a.name == n) return a;
-  throw std::runtime_error("no array " + n);
-}
-
 Scene cloud_scene(int dim, Kernel k, ViscosityModel vm, Precision prec) {
   Scene s;
   s.source = "oracle";
@@ -51,20 +45,6 @@ struct Oracle {
 double dist(const Vec3& x, const Vec3& y, Vec3* r) {
   for (int c = 0; c < 3; ++c) (*r)[c] = x[c] - y[c];
   return std::sqrt((*r)[0] * (*r)[0] + (*r)[1] * (*r)[1] + (*r)[2] * (*r)[2]);
-}
-
-// Morris, Fox & Zhu 1997 no-slip extrapolation at the domain walls: v_i - v_b = beta v_i.
-double no_slip_factor(const Scene& s, int dim, const Vec3& xi, const Vec3& xb) {
-  double beta = 1.0;
-  for (int a = 0; a < dim; ++a) {
-    if (s.domain.periodic[a]) continue;
-    double lo = s.domain.min[a], hi = s.domain.max[a], db, di;
-    if (xb[a] < lo) db = lo - xb[a], di = xi[a] - lo;
-    else if (xb[a] > hi) db = xb[a] - hi, di = hi - xi[a];
-    else continue;
-    beta = std::max(beta, di > 0 ? std::min(1.0 + db / di, 1.5) : 1.5);
-  }
-  return beta;
 }
 
 // DESIGN.md §2 compute_density / compute_forces, written out plainly in double precision.
@@ -151,7 +131,7 @@ Oracle oracle(const Model& m, const std::vector<Vec3>& x, const std::vector<Vec3
       double c = -psi * (o.p[i] + pb) / (o.rho[i] * o.rho[i]);
       add({c * g[0], c * g[1], c * g[2]});
       if (s.fluid.viscosity_model != ViscosityModel::artificial) {
-        double beta = no_slip_factor(s, m.dimension, x[i], b);
+        double beta = vksph::test::no_slip_factor(s, m.dimension, x[i], b);
         add(visc(r, len, {beta * v[i][0], beta * v[i][1], beta * v[i][2]}, psi, rho0));
       }
     }
@@ -188,9 +168,9 @@ TEST_P(WcsphOracle, DensityPressureAndForcesMatchBruteForce) {
   for (size_t i = 0; i < bf.count(); ++i) xb.push_back({bf.points[3 * i], bf.points[3 * i + 1], bf.points[3 * i + 2]});
   ASSERT_GT(xb.size(), 0u);
   Oracle o = oracle(m, ps.position, ps.velocity, xb);
-  const auto& rho = arr(f, "density").real;
-  const auto& p = arr(f, "pressure").real;
-  const auto& acc = arr(f, "acceleration").real;
+  const auto& rho = vksph::test::point_array(f, "density").real;
+  const auto& p = vksph::test::point_array(f, "pressure").real;
+  const auto& acc = vksph::test::point_array(f, "acceleration").real;
   const double tol = prec == Precision::float64 ? 1e-11 : 2e-5;
   double worst_rho = 0, worst_a = 0, worst_p = 0;
   for (size_t i = 0; i < ps.size(); ++i) {
@@ -269,7 +249,7 @@ TEST_F(GpuTest, MomentumIsConservedInAPeriodicBoxWithoutGravity) {
     sim.initialize();
     auto momentum = [&] {
       io::Frame f = sim.frame(0);
-      const auto& v = arr(f, "velocity").real;
+      const auto& v = vksph::test::point_array(f, "velocity").real;
       Vec3 P{0, 0, 0};
       for (size_t i = 0; i < f.count(); ++i)
         for (int a = 0; a < 3; ++a) P[a] += m.mass * v[3 * i + a];
@@ -279,7 +259,7 @@ TEST_F(GpuTest, MomentumIsConservedInAPeriodicBoxWithoutGravity) {
     double scale = 0;
     {
       io::Frame f = sim.frame(0);
-      for (double x : arr(f, "velocity").real) scale += m.mass * std::abs(x);
+      for (double x : vksph::test::point_array(f, "velocity").real) scale += m.mass * std::abs(x);
     }
     for (int k = 0; k < 50; ++k) sim.step(sim.next_dt().dt);
     Vec3 p1 = momentum();

@@ -2,11 +2,10 @@
 // than 100 000 steps. Expected: stable, no particle lost, the free surface drifts less than 0.3
 // of a spacing, the water stays still, and the mechanical energy never rises above its start.
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
 #include "engine/cases.h"
 #include "engine/run.h"
+#include "io/run_dir.h"
 #include "io/scene.h"
 #include "tests/support/gpu_test.h"
 
@@ -28,22 +27,17 @@ TEST(Extremes, HydrostaticTankForAHundredThousandSteps) {
   EXPECT_LT(std::abs(h.surface_drift), 0.003) << "drift bound: 0.3 spacing (settling alone gives -1.3 mm by 3 s)";
   EXPECT_LT(h.max_speed, 0.05 * std::sqrt(9.81 * 0.4));
   EXPECT_LT(h.mean_error, 0.05);
-  // log.csv: kinetic_energy (col 8) + potential_energy (col 9), lost_particles (col 10)
-  std::ifstream log(o.out_dir + "/log.csv");
-  std::string line;
-  std::getline(log, line);
+  auto log = io::read_csv_columns(o.out_dir + "/log.csv");
+  const auto &t = log["t"], &ke = log["kinetic_energy"], &pe = log["potential_energy"], &lost = log["lost_particles"];
+  const size_t rows = t.size();
+  ASSERT_EQ(ke.size(), rows);
   double e0 = NAN, emax = -INFINITY;
-  int rows = 0;
-  while (std::getline(log, line)) {
-    std::stringstream ss(line);
-    std::vector<std::string> c;
-    for (std::string x; std::getline(ss, x, ',');) c.push_back(x);
-    ASSERT_GT(c.size(), 10u);
-    double e = std::stod(c[8]) + std::stod(c[9]);
-    if (rows++ == 0) e0 = e;
+  for (size_t k = 0; k < rows; ++k) {
+    double e = ke[k] + pe[k];
+    if (k == 0) e0 = e;
     emax = std::max(emax, e);
-    EXPECT_EQ(std::stod(c[10]), 0) << "no particle lost, t = " << c[0];
+    EXPECT_EQ(lost[k], 0) << "no particle lost, t = " << t[k];
   }
-  EXPECT_GE(rows, 16);
+  EXPECT_GE(rows, 16u);
   EXPECT_LE(emax, e0 + 1e-4 * std::abs(e0)) << "mechanical energy rose above its start";
 }

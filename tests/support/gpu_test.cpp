@@ -2,9 +2,11 @@
 
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <stdexcept>
 
 namespace vksph::test {
 
@@ -53,6 +55,24 @@ CliResult run_cli(const std::string& args, const std::string& cwd) {
   int st = pclose(f);
   r.status = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
   return r;
+}
+
+const io::PointArray& point_array(const io::Frame& f, const std::string& name) {
+  if (const auto* a = f.find(name)) return *a;
+  throw std::runtime_error("the frame has no array " + name);
+}
+
+double no_slip_factor(const Scene& s, int dimension, const Vec3& xi, const Vec3& xb) {
+  double beta = 1.0;
+  for (int a = 0; a < dimension; ++a) {
+    if (s.domain.periodic[a]) continue;
+    double lo = s.domain.min[a], hi = s.domain.max[a], db, di;
+    if (xb[a] < lo) db = lo - xb[a], di = xi[a] - lo;
+    else if (xb[a] > hi) db = xb[a] - hi, di = hi - xi[a];
+    else continue;
+    beta = std::max(beta, di > 0 ? std::min(1.0 + db / di, 1.5) : 1.5);
+  }
+  return beta;
 }
 
 }  // namespace vksph::test

@@ -7,6 +7,8 @@
 #include <string>
 
 #include "engine/gpu/context.h"
+#include "engine/scene.h"
+#include "io/frame.h"
 
 namespace vksph::test {
 
@@ -23,6 +25,13 @@ class GpuTest : public ::testing::Test {
  private:
   uint64_t messages_before_ = 0;
 };
+
+// A frame's point array by name; throws when the frame has none (a failed test, not a crash).
+const io::PointArray& point_array(const io::Frame& f, const std::string& name);
+
+// Oracle of the laminar wall term (Morris, Fox & Zhu 1997): v_i - v_b = beta v_i with
+// beta = min(1 + d_b / d_i, 1.5) at the domain faces, 1 for particles inside the domain.
+double no_slip_factor(const Scene& s, int dimension, const Vec3& xi, const Vec3& xb);
 
 std::string source_path(const std::string& relative);  // path inside the source tree
 std::string temp_dir(const std::string& name);          // fresh, empty directory under the build dir

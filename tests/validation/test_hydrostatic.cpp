@@ -3,11 +3,10 @@
 // compression, no particle lost.
 #include <cmath>
 #include <cstdio>
-#include <fstream>
-#include <sstream>
 
 #include "engine/cases.h"
 #include "engine/run.h"
+#include "io/run_dir.h"
 #include "io/scene.h"
 #include "io/vtu.h"
 #include "tests/support/gpu_test.h"
@@ -32,12 +31,8 @@ TankResult run_tank(const std::vector<std::string>& overrides, const std::string
   TankResult t;
   t.run = run_simulation(o);
   t.dir = o.out_dir;
-  std::ifstream log(o.out_dir + "/log.csv");
-  std::string line, last;
-  while (std::getline(log, line)) last = line;
-  std::stringstream cols(last);
-  for (int k = 0; k <= 10 && std::getline(cols, line, ','); ++k)
-    if (k == 10) t.lost = std::stod(line);
+  auto lost = io::read_csv_columns(o.out_dir + "/log.csv")["lost_particles"];
+  if (!lost.empty()) t.lost = lost.back();
   t.h = cases::hydrostatic(o.out_dir, 1000.0, 9.81, 0.01, 0.0);
   std::printf("%s: mean pressure error %.2f %%, L2 %.2f %%, max |v| %.4f m/s, surface drift %.4f m, %llu steps, "
               "%.1f s wall, %.2f iterations/step\n",
