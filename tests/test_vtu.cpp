@@ -84,7 +84,9 @@ class VtuRoundTrip : public ::testing::TestWithParam<Case> {};
 
 TEST_P(VtuRoundTrip, EveryArrayTypeSurvives) {
   const auto p = GetParam();
-  const std::string dir = test::temp_dir("vtu_roundtrip");
+  // one directory per case: ctest -j runs the cases side by side
+  const std::string dir = test::temp_dir(std::string("vtu_roundtrip_") +
+                                         ::testing::UnitTest::GetInstance()->current_test_info()->value_param());
   const std::string path = dir + "/frame_000042.vtu";
   const Frame f = make_frame(p.n, p.float64);
   write_vtu(path, f, p.c);
