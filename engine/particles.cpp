@@ -37,6 +37,53 @@ template <class F> void for_lattice(const Vec3& lo, const Vec3& hi, int d, doubl
 }
 
 
+// How far a compressed column (heights of idx, bottom near the floor) must move down so that the
+// wall particle under it, at floor - dx/2, has rho_b = sum_f m W / phi equal to the hydrostatic
+// density at the centre of its rest fluid (compute_wall_pressure; head_b covers the rest). The
+// neighbouring columns are taken to be the same; bisection on the shift, rho_b grows with it.
+template <class Compression>
+double floor_settling(const Model& m, const std::vector<size_t>& idx, const ParticleSet& ps, int axis, double up,
+                      double floor, double top, Compression compression) {
+  const int d = m.dimension;
+  const double dx = m.spacing, H = m.support, rho0 = m.scene.fluid.rest_density;
+  const Kernel k = m.scene.simulation.kernel;
+  const long reach = static_cast<long>(std::ceil(H / dx));
+  std::vector<double> lateral2;  // squared transverse offsets of the columns within reach
+  for (long a = -reach; a <= reach; ++a)
+    for (long b = (d == 3 ? -reach : 0); b <= (d == 3 ? reach : 0); ++b) lateral2.push_back(double(a * a + b * b) * dx * dx);
+  const double yb = floor - 0.5 * dx;
+  double phi = 0, centre = 0;
+  for (double o2 : lateral2)
+    for (long j = 0; j <= reach; ++j) {
+      double y = floor + (j + 0.5) * dx, r = std::sqrt(o2 + (y - yb) * (y - yb));
+      if (r >= H) continue;
+      double w = m.mass / rho0 * kernel_w(k, m.kernel, r);
+      phi += w;
+      centre += w * y;
+    }
+  if (phi < kWallMinRestShare) return 0.0;
+  const double target = rho0 / compression(top - centre / phi);
+  auto rho_b = [&](double shift) {
+    double sum = 0;
+    for (size_t i : idx) {
+      double y = up * ps.position[i][axis] - shift;
+      if (y - yb >= H) break;
+      for (double o2 : lateral2) {
+        double r = std::sqrt(o2 + (y - yb) * (y - yb));
+        if (r < H) sum += m.mass * kernel_w(k, m.kernel, r);
+      }
+    }
+    return sum / phi;
+  };
+  double lo = 0, hi = 0.25 * dx;
+  if (rho_b(lo) >= target || rho_b(hi) <= target) return 0.0;
+  for (int it = 0; it < 60; ++it) {
+    double mid = 0.5 * (lo + hi);
+    (rho_b(mid) < target ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
 // Hydrostatic start: density at depth d is the EOS inverse of p = rho0 |g| d (Tait:
 // rho/rho0 = (1 + p/B)^(1/7), Becker & Teschner 2007 eq. 6; linear: 1 + p/k), and each vertical
 // lattice gap of a column shrinks by rho0/rho, so the column starts at rest instead of dropping
@@ -76,6 +123,14 @@ void compress_hydrostatically(const Model& m, ParticleSet& ps) {
       prev_old = h;
       prev_new += scaled;
       ps.position[idx[k]][axis] = up * prev_new;
+    }
+    // A column standing on a wall floor moves down until the floor's first wall layer sees the
+    // density of the depth it stands for (compute_wall_pressure), so the floor starts balanced.
+    const double floor = up > 0 ? m.scene.domain.min[axis] : -m.scene.domain.max[axis];
+    const double bottom = height(idx[0]);
+    if (m.boundary_particles && !m.scene.domain.periodic[axis] && bottom > floor && bottom - floor < 0.75 * dx) {
+      double s = floor_settling(m, idx, ps, axis, up, floor, top, compression);
+      for (size_t i : idx) ps.position[i][axis] -= up * s;
     }
   }
 }
@@ -163,6 +218,51 @@ ParticleSet make_boundary(const Model& m) {
       if (inside_box(p, o.min, o.max, d)) out.position.push_back(p);
     });
   out.velocity.assign(out.position.size(), Vec3{0, 0, 0});
+  return out;
+}
+
+std::vector<WallRestFluid> boundary_rest_fluid(const Model& m, const std::vector<Vec3>& boundary) {
+  const Scene& s = m.scene;
+  const int d = m.dimension;
+  const double dx = m.spacing, H = m.support, share = m.mass / s.fluid.rest_density;
+  long n[3] = {1, 1, 1};
+  for (int a = 0; a < d; ++a) n[a] = lattice_count(s.domain.max[a] - s.domain.min[a], dx);
+  const long reach = static_cast<long>(std::ceil(H / dx)) + 1;
+  std::vector<WallRestFluid> out(boundary.size());
+  for (size_t b = 0; b < boundary.size(); ++b) {
+    const Vec3& x = boundary[b];
+    long lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+    for (int a = 0; a < d; ++a) {
+      long c = static_cast<long>(std::floor((x[a] - s.domain.min[a]) / dx));
+      lo[a] = c - reach;
+      hi[a] = c + reach;
+      if (!s.domain.periodic[a]) lo[a] = std::max(lo[a], 0L), hi[a] = std::min(hi[a], n[a] - 1);
+    }
+    double sum = 0;
+    Vec3 centre{0, 0, 0};
+    for (long k = lo[2]; k <= hi[2]; ++k)
+      for (long j = lo[1]; j <= hi[1]; ++j)
+        for (long i = lo[0]; i <= hi[0]; ++i) {
+          long idx[3] = {i, j, k};
+          Vec3 p{0, 0, 0}, home{0, 0, 0};  // the lattice point (maybe a periodic image) and its home copy
+          double r2 = 0;
+          for (int a = 0; a < d; ++a) {
+            p[a] = s.domain.min[a] + (idx[a] + 0.5) * dx;
+            long w = ((idx[a] % n[a]) + n[a]) % n[a];
+            home[a] = s.domain.min[a] + (w + 0.5) * dx;
+            r2 += (x[a] - p[a]) * (x[a] - p[a]);
+          }
+          if (r2 >= H * H || in_obstacle(m, home)) continue;
+          double w = share * kernel_w(s.simulation.kernel, m.kernel, std::sqrt(r2));
+          sum += w;
+          for (int a = 0; a < 3; ++a) centre[a] += w * p[a];
+        }
+    if (sum < kWallMinRestShare) continue;  // only the kernel's tail reaches fluid: no pressure term
+    out[b].phi = sum;
+    if (sum > 0)
+      for (int a = 0; a < 3; ++a)
+        out[b].head += s.fluid.rest_density * s.simulation.gravity[a] * (x[a] - centre[a] / sum);
+  }
   return out;
 }
 

@@ -84,7 +84,12 @@ Plan make_plan(const Model& m, uint32_t nf, uint32_t nb, uint32_t wg) {
     per("pressure_accel", 4 * r);
     fixed("pcisph_state", sizeof(gpu::PcisphState));
   }
+  const bool wall_pressure = nb > 0 && !pcisph;
   if (nb > 0) {
+    if (wall_pressure) {
+      fixed("boundary_rest_fluid", 2 * r * nb);
+      fixed("boundary_pressure", 2 * r * nb);
+    }
     fixed("boundary_position", 2 * 4 * r * nb);  // + sorted copy
     fixed("boundary_velocity", 2 * 4 * r * nb);
     fixed("boundary_id", 2 * 4ull * nb);
@@ -93,14 +98,17 @@ Plan make_plan(const Model& m, uint32_t nf, uint32_t nb, uint32_t wg) {
     for (auto& s : p.setup_passes) s = "boundary " + s;
   }
   for (const auto& s : grid_passes(nf, sort)) p.setup_passes.push_back(s);
-  p.setup_passes.insert(p.setup_passes.end(), {"compute_density", "compute_forces", "reduce_stats", "finish_stats"});
+  const std::vector<std::string> dynamics = wall_pressure
+      ? std::vector<std::string>{"compute_wall_pressure", "compute_density", "compute_forces", "reduce_stats", "finish_stats"}
+      : std::vector<std::string>{"compute_density", "compute_forces", "reduce_stats", "finish_stats"};
+  p.setup_passes.insert(p.setup_passes.end(), dynamics.begin(), dynamics.end());
   if (pcisph)
     p.step_passes.push_back("pcisph loop x" + std::to_string(m.scene.pcisph.min_iterations) + ".." +
                             std::to_string(m.scene.pcisph.max_iterations) +
                             " [pcisph_predict, pcisph_correct_pressure, pcisph_pressure_force, pcisph_finish_error]");
   p.step_passes.push_back("integrate");
   for (const auto& s : grid_passes(nf, sort)) p.step_passes.push_back(s);
-  p.step_passes.insert(p.step_passes.end(), {"compute_density", "compute_forces", "reduce_stats", "finish_stats"});
+  p.step_passes.insert(p.step_passes.end(), dynamics.begin(), dynamics.end());
   return p;
 }
 
@@ -190,6 +198,12 @@ Simulation::Simulation(gpu::Context& ctx, const Model& model, bool timing, const
     pressure_accel_ = std::make_unique<Buffer>(ctx, uint64_t(nf) * r4, "pressure_accel");
     solver_state_ = std::make_unique<Buffer>(ctx, sizeof(gpu::PcisphState), "pcisph_state");
   }
+  wall_pressure_pass_ = boundary_count_ > 0 && !pcisph_;
+  if (wall_pressure_pass_) {
+    boundary_rest_fluid_ = boundary_rest_fluid(model_, boundary_positions_);
+    boundary_rest_fluid_buf_ = std::make_unique<Buffer>(ctx, uint64_t(boundary_count_) * 2 * real_bytes_, "boundary_rest_fluid");
+    boundary_pressure_ = std::make_unique<Buffer>(ctx, uint64_t(boundary_count_) * 2 * real_bytes_, "boundary_pressure");
+  }
 
   // The fluid set: every buffer the step's passes read or write.
   fluid_set_ = std::make_unique<gpu::Bindings>(ctx);
@@ -224,7 +238,9 @@ void Simulation::bind_fluid(gpu::Bindings& f) const {
       .bind(gpu::B_BOUNDARY_CELL_END, boundary_grid_->cell_end())
       .bind(gpu::B_PREDICTED_POSITION, predicted_position_ ? *predicted_position_ : *dummy_)
       .bind(gpu::B_PRESSURE_ACCEL, pressure_accel_ ? *pressure_accel_ : *dummy_)
-      .bind(gpu::B_SOLVER_STATE, solver_state_ ? *solver_state_ : *dummy_);
+      .bind(gpu::B_SOLVER_STATE, solver_state_ ? *solver_state_ : *dummy_)
+      .bind(gpu::B_BOUNDARY_REST_FLUID, boundary_rest_fluid_buf_ ? *boundary_rest_fluid_buf_ : *dummy_)
+      .bind(gpu::B_BOUNDARY_PRESSURE, boundary_pressure_ ? *boundary_pressure_ : *dummy_);
   grid_->bind(f);
 }
 
@@ -340,6 +356,21 @@ void Simulation::set_state(const std::vector<Vec3>& position, const std::vector<
   if (boundary_count_ > 0) {
     stream_->fill(boundary_->velocity, 0);
     boundary_grid_->record_build(*stream_, *boundary_set_, cfg_, *boundary_, 4 * real_bytes_);
+    if (wall_pressure_pass_) {
+      // (phi_b, head_b) in the boundary grid's sorted order (the sort is only known on the device)
+      stream_->submit_and_wait();
+      auto order = boundary_->id.read<uint32_t>(boundary_count_);
+      std::vector<double> rest(2ull * boundary_count_);
+      for (uint32_t k = 0; k < boundary_count_; ++k)
+        rest[2 * k] = boundary_rest_fluid_[order[k]].phi, rest[2 * k + 1] = boundary_rest_fluid_[order[k]].head;
+      if (cfg_.fp64) {
+        boundary_rest_fluid_buf_->upload(rest.data(), rest.size() * 8);
+      } else {
+        std::vector<float> f(rest.begin(), rest.end());
+        boundary_rest_fluid_buf_->upload(f.data(), f.size() * 4);
+      }
+      stream_->begin();
+    }
   } else {
     stream_->fill(boundary_grid_->cell_start(), gpu::CELL_EMPTY);
   }
@@ -368,7 +399,17 @@ void Simulation::record_dynamics(gpu::Stream& s, uint32_t flags) {
   p.n = fluid_count_;
   p.flags = flags;
   grid_->record_build(s, *fluid_set_, cfg_, *fluid_, 4 * real_bytes_);
+  if (wall_pressure_pass_) {
+    gpu::Push w = p;
+    w.n = boundary_count_;
+    s.dispatch(ctx_->pipeline("compute_wall_pressure", cfg_.fp64, cfg_.spec), *fluid_set_, w, boundary_count_);
+  }
   s.dispatch(ctx_->pipeline("compute_density", cfg_.fp64, cfg_.spec), *fluid_set_, p, fluid_count_);
+  if (wall_pressure_pass_) {
+    gpu::Push w = p;
+    w.n = boundary_count_;
+    s.dispatch(ctx_->pipeline("compute_wall_pressure", cfg_.fp64, cfg_.spec), *fluid_set_, w, boundary_count_);
+  }
   s.dispatch(ctx_->pipeline("compute_forces", cfg_.fp64, cfg_.spec), *fluid_set_, p, fluid_count_);
   s.dispatch(ctx_->pipeline("reduce_stats", cfg_.fp64, cfg_.spec), *fluid_set_, p, fluid_count_);
   gpu::Push q{};

@@ -135,6 +135,10 @@ class Simulation {
   std::unique_ptr<gpu::Buffer> predicted_position_, pressure_accel_, solver_state_;
   gpu::PcisphState pcisph_state_{};
   float pcisph_max_error_ = 0;
+  // WCSPH with boundary particles only: the wall's own pressure field (compute_wall_pressure)
+  bool wall_pressure_pass_ = false;
+  std::vector<WallRestFluid> boundary_rest_fluid_;  // per boundary particle, in make_boundary order
+  std::unique_ptr<gpu::Buffer> boundary_rest_fluid_buf_, boundary_pressure_;
   std::unique_ptr<ParticleBuffers> fluid_, boundary_;
   std::unique_ptr<NeighbourGrid> grid_, boundary_grid_;
   std::unique_ptr<gpu::Bindings> fluid_set_, boundary_set_;

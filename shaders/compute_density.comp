@@ -1,6 +1,9 @@
 #version 450
-// rho_i = sum_j m W(r_ij) over fluid neighbours (self included) + sum_b rho0 V_b W(r_ib) over
-// boundary particles (Akinci et al. 2012, eq. 5), then p_i from the equation of state.
+// rho_i = sum_j m W(r_ij) over fluid neighbours (self included) + sum_b rho_b V_b W(r_ib) over
+// boundary particles (Akinci et al. 2012, eq. 5), then p_i from the equation of state. Under WCSPH
+// the wall stands in for fluid at its own density rho_b (compute_wall_pressure, the fluid around it),
+// bounded to [rho0, 1.01 rho0] (hydrostatic compression, not impacts), so compressed fluid is not
+// short of density beside a wall; PCISPH keeps rho0, as its predicted density does.
 #include "shaders/glsl/common.glsl"
 #include "shaders/glsl/particles.glsl"
 
@@ -11,6 +14,7 @@ layout(std430, binding = B_CELL_END) readonly buffer End { uint cell_end[]; };
 layout(std430, binding = B_BOUNDARY_POSITION) readonly buffer BPos { real4 boundary_position[]; };
 layout(std430, binding = B_BOUNDARY_CELL_START) readonly buffer BStart { uint boundary_cell_start[]; };
 layout(std430, binding = B_BOUNDARY_CELL_END) readonly buffer BEnd { uint boundary_cell_end[]; };
+layout(std430, binding = B_BOUNDARY_PRESSURE) readonly buffer BPres { real2 boundary_pressure[]; };
 layout(std430, binding = B_DENSITY) writeonly buffer Dens { real density[]; };
 layout(std430, binding = B_PRESSURE) buffer Pres { real pressure[]; };
 layout(std430, binding = B_STATS) buffer StatsBuf { Stats stats; };
@@ -28,17 +32,18 @@ void main() {
   NEIGHBOUR_LOOP_BEGIN(xi.xyz, position, cell_start, cell_end)
     rho += P.mass * kernel_w(sqrt(r2));
   NEIGHBOUR_LOOP_END
-  if (BOUNDARY == BOUNDARY_PARTICLES && P.boundary_count > 0u) {
+  if (BOUNDARY == BOUNDARY_PARTICLES && P.boundary_count > 0u && SOLVER == SOLVER_WCSPH) {
+    precise real rho_w = 0.0;
+    NEIGHBOUR_LOOP_BEGIN(xi.xyz, boundary_position, boundary_cell_start, boundary_cell_end)
+      rho_w += clamp(boundary_pressure[j].x, P.rest_density, 1.01 * P.rest_density) * kernel_w(sqrt(r2));
+    NEIGHBOUR_LOOP_END
+    rho += P.boundary_volume * rho_w;
+  } else if (BOUNDARY == BOUNDARY_PARTICLES && P.boundary_count > 0u) {
     precise real rho_b = 0.0;
     NEIGHBOUR_LOOP_BEGIN(xi.xyz, boundary_position, boundary_cell_start, boundary_cell_end)
       rho_b += kernel_w(sqrt(r2));
     NEIGHBOUR_LOOP_END
-    // the wall stands in for fluid at the particle's own compression (mirrored from the fluid part,
-    // rho_f / (1 - V_b sum W_b)), bounded to [rho0, 1.01 rho0] (hydrostatic compression, not impacts) so it never weakens Akinci's wall;
-    // PCISPH keeps rho0, as its predicted density does
-    real wall = P.boundary_volume * rho_b;
-    real mirrored = SOLVER == SOLVER_WCSPH && wall < 0.75 ? clamp(rho / (1.0 - wall), P.rest_density, 1.01 * P.rest_density) : P.rest_density;
-    rho += mirrored * wall;
+    rho += P.rest_density * P.boundary_volume * rho_b;
   }
   real p = pressure_of(rho);
   if (!finite(rho) || !finite(p)) {

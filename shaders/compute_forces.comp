@@ -1,7 +1,7 @@
 #version 450
 // Acceleration of every fluid particle: gravity, the symmetric pressure force
-// -sum_j m (p_i/rho_i^2 + p_j/rho_j^2) grad W (Monaghan 1992), boundary particles with pressure
-// mirroring (Akinci et al. 2012, eq. 10; p_b extrapolated hydrostatically), and the scene's viscosity:
+// -sum_j m (p_i/rho_i^2 + p_j/rho_j^2) grad W (Monaghan 1992), boundary particles (Akinci et al.
+// 2012, eq. 10, with the wall's own pressure p_b of compute_wall_pressure), and the scene's viscosity:
 // laminar (Morris, Fox & Zhu 1997, eq. 8; walls no-slip), artificial (Monaghan 1992, Pi_ij),
 // or Muller et al. 2003 (viscosity-kernel Laplacian); surface tension as the cohesion term of
 // Becker & Teschner 2007 (eq. 7) with kappa = sigma / (rho0 h^3): a_i -= kappa sum_j V_j (x_i - x_j) W
@@ -20,6 +20,7 @@ layout(std430, binding = B_CELL_END) readonly buffer End { uint cell_end[]; };
 layout(std430, binding = B_BOUNDARY_POSITION) readonly buffer BPos { real4 boundary_position[]; };
 layout(std430, binding = B_BOUNDARY_CELL_START) readonly buffer BStart { uint boundary_cell_start[]; };
 layout(std430, binding = B_BOUNDARY_CELL_END) readonly buffer BEnd { uint boundary_cell_end[]; };
+layout(std430, binding = B_BOUNDARY_PRESSURE) readonly buffer BPres { real2 boundary_pressure[]; };
 layout(std430, binding = B_ACCELERATION) writeonly buffer Acc { real4 acceleration[]; };
 layout(std430, binding = B_STATS) buffer StatsBuf { Stats stats; };
 
@@ -82,14 +83,12 @@ void main() {
     }
   NEIGHBOUR_LOOP_END
   if (BOUNDARY == BOUNDARY_PARTICLES && P.boundary_count > 0u) {
-    // psi = rho0 V_b; the mirrored pressure is p_i extrapolated hydrostatically,
-    // p_b = p_i + rho_i g . (x_b - x_i) (Adami, Hu & Adams 2012, eq. 27, static wall), so a particle
-    // beside a wall keeps its full vertical support
+    // psi = rho0 V_b; p_b / rho_b^2 is the wall's own pressure field (compute_wall_pressure): the
+    // gradient of the Lagrangian with the wall's internal energy, so the pair conserves energy
     real psi = P.rest_density * P.boundary_volume;
     NEIGHBOUR_LOOP_BEGIN(xi.xyz, boundary_position, boundary_cell_start, boundary_cell_end)
       real rlen = sqrt(r2);
-      real pb = wall_pressure(pressure[i], rhoi, r);
-      if (SOLVER == SOLVER_WCSPH) a_p -= psi * (pi_rho2 + pb / (rhoi * rhoi)) * kernel_grad(r, rlen);
+      if (SOLVER == SOLVER_WCSPH) a_p -= psi * (pi_rho2 + boundary_pressure[j].y) * kernel_grad(r, rlen);
       if (VISCOSITY == VISCOSITY_LAMINAR || VISCOSITY == VISCOSITY_MULLER2003)
         a_v += viscous(r, rlen, no_slip_factor(xi.xyz, xi.xyz - r) * vi, psi, rhoi, P.rest_density);
     NEIGHBOUR_LOOP_END

@@ -40,6 +40,7 @@ struct Oracle {
   std::vector<double> rho, p;
   std::vector<Vec3> a;
   std::vector<double> scale;  // sum_j |f_ij|, the force error scale
+  int walls_pressed = 0;      // wall particles with p_b > 0
 };
 
 double dist(const Vec3& x, const Vec3& y, Vec3* r) {
@@ -60,13 +61,27 @@ Oracle oracle(const Model& m, const std::vector<Vec3>& x, const std::vector<Vec3
   o.a.assign(n, Vec3{0, 0, 0});
   o.scale.assign(n, 0);
   Vec3 r;
+  // the wall's own density and pressure: rho_b from the fluid around it over its rest share phi_b,
+  // p_b = max(EOS(rho_b) + head_b, 0)
+  auto eos = [&](double rho) {
+    return s.fluid.eos == Eos::tait ? m.eos_stiffness * (std::pow(rho / rho0, 7) - 1) : m.eos_stiffness * (rho - rho0);
+  };
+  std::vector<WallRestFluid> rest = boundary_rest_fluid(m, xb);
+  std::vector<double> wall_rho(xb.size(), rho0), wall_p_rho2(xb.size(), 0.0);
+  for (size_t b = 0; b < xb.size(); ++b) {
+    if (rest[b].phi <= 0) continue;
+    double sum = 0;
+    for (size_t j = 0; j < n; ++j) sum += m.mass * kernel_w(k, kc, dist(xb[b], x[j], &r));
+    double rho_b = sum / rest[b].phi, p_b = rho_b > 0 ? std::max(eos(rho_b) + rest[b].head, 0.0) : 0.0;
+    wall_rho[b] = rho_b;
+    wall_p_rho2[b] = p_b > 0 ? p_b / (rho_b * rho_b) : 0.0;
+    o.walls_pressed += p_b > 0;
+  }
   for (size_t i = 0; i < n; ++i) {
     for (size_t j = 0; j < n; ++j) o.rho[i] += m.mass * kernel_w(k, kc, dist(x[i], x[j], &r));
-    // walls: fluid mirrored at the particle's own compression, within [rho0, 1.01 rho0]
-    double wall = 0;
-    for (const auto& b : xb) wall += m.boundary_volume * kernel_w(k, kc, dist(x[i], b, &r));
-    double mirrored = s.simulation.solver == Solver::wcsph && wall < 0.75 ? std::clamp(o.rho[i] / (1 - wall), rho0, 1.01 * rho0) : rho0;
-    o.rho[i] += mirrored * wall;
+    // walls: fluid at the wall's own density, within [rho0, 1.01 rho0]
+    for (size_t b = 0; b < xb.size(); ++b)
+      o.rho[i] += m.boundary_volume * std::clamp(wall_rho[b], rho0, 1.01 * rho0) * kernel_w(k, kc, dist(x[i], xb[b], &r));
     double pr = s.fluid.eos == Eos::tait ? m.eos_stiffness * (std::pow(o.rho[i] / rho0, 7) - 1)
                                          : m.eos_stiffness * (o.rho[i] - rho0);
     o.p[i] = m.clamp_pressure ? std::max(pr, 0.0) : pr;
@@ -119,16 +134,13 @@ Oracle oracle(const Model& m, const std::vector<Vec3>& x, const std::vector<Vec3
       Vec3 vij{v[i][0] - v[j][0], v[i][1] - v[j][1], v[i][2] - v[j][2]};
       add(visc(r, len, vij, m.mass, o.rho[j]));
     }
-    for (const auto& b : xb) {
+    for (size_t bi = 0; bi < xb.size(); ++bi) {
+      const Vec3& b = xb[bi];
       double len = dist(x[i], b, &r);
       if (len >= H) continue;
       Vec3 g = grad(r, len);
-      // mirrored pressure extrapolated hydrostatically: p_b = p_i + rho_i g . (x_b - x_i)
       const double psi = rho0 * m.boundary_volume;
-      const Vec3& gv = s.simulation.gravity;
-      double pb = o.p[i] - o.rho[i] * (gv[0] * r[0] + gv[1] * r[1] + gv[2] * r[2]);
-      if (m.clamp_pressure) pb = std::max(pb, 0.0);
-      double c = -psi * (o.p[i] + pb) / (o.rho[i] * o.rho[i]);
+      double c = -psi * (o.p[i] / (o.rho[i] * o.rho[i]) + wall_p_rho2[bi]);
       add({c * g[0], c * g[1], c * g[2]});
       if (s.fluid.viscosity_model != ViscosityModel::artificial) {
         double beta = vksph::test::no_slip_factor(s, m.dimension, x[i], b);
@@ -184,6 +196,7 @@ TEST_P(WcsphOracle, DensityPressureAndForcesMatchBruteForce) {
   EXPECT_LT(worst_a, 5 * tol) << "acceleration";
   double max_p = *std::max_element(o.p.begin(), o.p.end());
   EXPECT_GT(max_p, 0) << "the compressed cloud must have pressure, or the test checks nothing";
+  EXPECT_GT(o.walls_pressed, 0) << "some wall particles must carry pressure, or the wall term is untested";
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -264,5 +277,132 @@ TEST_F(GpuTest, MomentumIsConservedInAPeriodicBoxWithoutGravity) {
     for (int k = 0; k < 50; ++k) sim.step(sim.next_dt().dt);
     Vec3 p1 = momentum();
     for (int a = 0; a < dim; ++a) EXPECT_NEAR(p1[a], p0[a], 1e-10 * scale) << "dim " << dim << " axis " << a;
+  }
+}
+
+// The wall's rest-fluid share phi_b and head_b (engine/particles.cpp) against a sum over every
+// lattice point of the domain, with an obstacle and a periodic axis; phi_b is at most 1, 0 only out
+// of reach (or only the tail of the kernel reaches); the head pushes up from a floor, is zero beside a side wall and negative under a ceiling.
+TEST(WallRestFluid, MatchesTheWholeLatticeSum) {
+  for (int dim : {2, 3}) {
+    Scene s = cloud_scene(dim, Kernel::wendland_c2, ViscosityModel::artificial, Precision::float64);
+    s.simulation.gravity = {0, -9.81, 0};
+    s.fluid.support = 2.5;
+    s.domain.min = {-0.2, -0.1, dim == 3 ? -0.15 : 0.0};
+    s.domain.max = {0.3, 0.35, dim == 3 ? 0.25 : 0.0};
+    if (dim == 3) s.domain.periodic = {false, false, true};
+    ObstacleBox ob;
+    ob.min = {0.0, 0.0, s.domain.min[2]};
+    ob.max = {0.1, 0.1, s.domain.max[2]};
+    s.obstacles.push_back(ob);
+    Model m = make_model(s);
+    ParticleSet walls = make_boundary(m);
+    ASSERT_GT(walls.size(), 0u);
+    std::vector<WallRestFluid> rest = boundary_rest_fluid(m, walls.position);
+    const double dx = m.spacing, rho0 = s.fluid.rest_density;
+    // every lattice point of the domain outside the obstacle (the images along a periodic z)
+    std::vector<Vec3> lattice;
+    int n[3] = {1, 1, 1};
+    for (int a = 0; a < dim; ++a) n[a] = int(std::floor((s.domain.max[a] - s.domain.min[a]) / dx + 1e-6));
+    for (int k = 0; k < n[2]; ++k)
+      for (int j = 0; j < n[1]; ++j)
+        for (int i = 0; i < n[0]; ++i) {
+          Vec3 p{s.domain.min[0] + (i + 0.5) * dx, s.domain.min[1] + (j + 0.5) * dx,
+                 dim == 3 ? s.domain.min[2] + (k + 0.5) * dx : 0.0};
+          bool in_ob = true;
+          for (int a = 0; a < dim; ++a) in_ob = in_ob && p[a] >= ob.min[a] && p[a] <= ob.max[a];
+          if (in_ob) continue;
+          const double L = s.domain.max[2] - s.domain.min[2];
+          for (int img : {-1, 0, 1})
+            if (dim == 3 || img == 0) lattice.push_back({p[0], p[1], p[2] + img * L});
+        }
+    int floors = 0, sides = 0, ceilings = 0, zero = 0;
+    for (size_t b = 0; b < walls.size(); ++b) {
+      const Vec3& x = walls.position[b];
+      double phi = 0, cy = 0;
+      Vec3 r;
+      for (const auto& l : lattice) {
+        double w = m.mass / rho0 * kernel_w(s.simulation.kernel, m.kernel, dist(x, l, &r));
+        phi += w;
+        cy += w * l[1];
+      }
+      if (phi < kWallMinRestShare) phi = 0;
+      ASSERT_NEAR(rest[b].phi, phi, 1e-12) << "wall particle " << b;
+      ASSERT_LE(rest[b].phi, 1.0 + 1e-9);
+      if (phi == 0) {
+        ++zero;
+        EXPECT_EQ(rest[b].head, 0.0);
+        continue;
+      }
+      double head = rho0 * -9.81 * (x[1] - cy / phi);
+      ASSERT_NEAR(rest[b].head, head, 1e-9 * rho0 * 9.81 * dx) << "wall particle " << b;
+      bool in_x = x[0] > s.domain.min[0] + dx && x[0] < s.domain.max[0] - dx && !(x[0] > -dx && x[0] < 0.1 + dx);
+      if (x[1] < s.domain.min[1] && in_x) {
+        ++floors;
+        EXPECT_GT(rest[b].head, 0.5 * rho0 * 9.81 * dx);
+      }
+      if (x[1] > s.domain.max[1] && in_x) {
+        ++ceilings;
+        EXPECT_LT(rest[b].head, -0.5 * rho0 * 9.81 * dx);
+      }
+      if (x[0] < s.domain.min[0] && x[1] > s.domain.min[1] + 2 * dx && x[1] < s.domain.max[1] - 2 * dx) {
+        ++sides;
+        EXPECT_NEAR(rest[b].head, 0.0, 1e-9 * rho0 * 9.81 * dx);
+      }
+    }
+    EXPECT_GT(floors, 0);
+    EXPECT_GT(ceilings, 0);
+    EXPECT_GT(sides, 0);
+    EXPECT_GT(zero, 0) << "the obstacle core and the outer wall layers are out of reach";
+  }
+}
+
+// Issue #4: energy does not rise in an inviscid closed box. A 0.1 x 0.2 m column (2D; 3D: 0.1 m
+// deep) collapses in a 0.3 x 0.3 m box with no viscosity pass; kinetic + gravitational energy may
+// exceed its start only by the column's initial elastic energy (the one store it can draw on) plus
+// 0.5 % for the impacts (symplectic Euler's energy error; and the wall's density in the fluid's
+// density sum is outside the Lagrangian). Measured: +0.35 % (2D) and +0.12 % (3D) at the peaks; the
+// mirrored wall term p_b = p_i + rho_i g.(x_b - x_i) gained 200 % here in 1 s.
+TEST_F(GpuTest, EnergyDoesNotRiseInAnInviscidClosedBox) {
+  for (int dim : {2, 3}) {
+    Scene s;
+    s.source = "inviscid box";
+    s.simulation.dimension = dim;
+    s.fluid.spacing = dim == 2 ? 0.01 : 0.02;
+    s.fluid.viscosity_model = ViscosityModel::artificial;
+    s.fluid.artificial_alpha = 0.0;
+    s.domain.min = {0, 0, 0};
+    s.domain.max = {0.3, 0.3, dim == 3 ? 0.1 : 0.0};
+    FluidBox b;
+    b.min = {0, 0, 0};
+    b.max = {0.1, 0.2, dim == 3 ? 0.1 : 0.0};
+    s.fluid.boxes.push_back(b);
+    Model m = make_model(s);
+    ASSERT_FALSE(m.viscosity_pass);
+    Simulation sim(ctx(), m, false);
+    sim.initialize();
+    const double e0 = sim.stats().kinetic_energy + sim.stats().potential_energy;
+    // the column's elastic energy at t = 0, sum m e(rho), e = int_rho0^rho p / rho^2 (Tait, p >= 0)
+    double elastic0 = 0;
+    {
+      const double rho0 = s.fluid.rest_density, B = m.eos_stiffness;
+      io::Frame f = sim.frame(0);
+      for (double rho : vksph::test::point_array(f, "density").real)
+        if (rho > rho0)
+          elastic0 += m.mass * B * (std::pow(rho / rho0, 6) / (6 * rho0) + 1 / rho - 7 / (6 * rho0));
+    }
+    double emax = e0, kmax = 0;
+    while (sim.time() < 0.6) {
+      sim.step(sim.next_dt().dt);
+      ASSERT_EQ(sim.stats().bad_pass, 0u);
+      emax = std::max(emax, sim.stats().kinetic_energy + sim.stats().potential_energy);
+      kmax = std::max(kmax, sim.stats().kinetic_energy);
+    }
+    std::printf("inviscid box %dD: E0 %.5g J (+ elastic %.3g J), max E %.5g J (%+.3f %%), max kinetic %.3g J, "
+                "%llu steps\n", dim, e0, elastic0, emax, 100 * (emax - e0) / e0, kmax, (unsigned long long)sim.steps());
+    EXPECT_GT(kmax, 0.2 * e0) << "the column must collapse, or the test checks nothing";
+    EXPECT_GT(elastic0, 0) << "the hydrostatic start compresses the column";
+    EXPECT_LE(emax, e0 + elastic0 + 0.005 * e0) << dim << "D: the walls gained energy";
+    EXPECT_EQ(sim.stats().lost, 0u);
   }
 }

@@ -131,14 +131,16 @@ real wall_pressure(real p_i, real rho_i, real3 r) {
 }
 
 // Equation of state: Tait (Becker & Teschner 2007, gamma = 7) or linear p = k (rho - rho0).
-real pressure_of(real rho) {
-  real p;
+real eos_pressure(real rho) {
   if (EOS == EOS_TAIT) {
     real x = rho / P.rest_density;
     real x2 = x * x;
-    p = P.eos_stiffness * (x2 * x2 * x2 * x - 1.0);
-  } else {
-    p = P.eos_stiffness * (rho - P.rest_density);
+    return P.eos_stiffness * (x2 * x2 * x2 * x - 1.0);
   }
+  return P.eos_stiffness * (rho - P.rest_density);
+}
+
+real pressure_of(real rho) {
+  real p = eos_pressure(rho);
   return CLAMP_PRESSURE == 1u ? max(p, 0.0) : p;
 }
