@@ -142,6 +142,22 @@ Model make_model(const Scene& s) {
     m.pcisph_delta = 1.0 / (2.0 * v * v * g2);
   }
 
+  // float32 positions far from the origin: the spacing between representable values (2^-23 of the
+  // largest coordinate's power of two) against the particle spacing
+  if (s.simulation.precision == Precision::float32) {
+    double far = 0;
+    for (int a = 0; a < d; ++a) far = std::max({far, std::abs(s.domain.min[a]), std::abs(s.domain.max[a])});
+    double resolution = far > 0 ? std::ldexp(1.0, std::ilogb(far) - 23) : 0.0;
+    if (resolution > 0.01 * m.spacing) {
+      char buf[320];
+      std::snprintf(buf, sizeof buf,
+                    "warning: float32 positions at |x| up to %.6g m resolve only %.3g m = %.3g spacings, so densities "
+                    "and forces are noisy; simulation.precision = \"float64\" keeps them exact (or move the domain "
+                    "near the origin)", far, resolution, resolution / m.spacing);
+      m.warnings.push_back(s.source + ": " + buf);
+    }
+  }
+
   const auto& f = s.fluid;
   m.viscosity_pass = f.viscosity_model == ViscosityModel::artificial ? f.artificial_alpha > 0 : f.viscosity > 0;
   return m;

@@ -85,6 +85,8 @@ RunResult run_simulation(const RunOptions& opt) {
     return {2, "refused", e.what()};
   }
 
+  for (const auto& w : model.warnings) std::fprintf(stderr, "%s\n", w.c_str());
+  res.warnings = model.warnings;
   const std::string dir = opt.out_dir;
   std::optional<io::Checkpoint> ckpt;
   if (opt.resume) {

@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <string>
+#include <vector>
 
 #include "engine/scene.h"
 
@@ -32,6 +33,7 @@ struct RunResult {
   double mean_dt = 0;
   double mean_iterations = 0;   // PCISPH iterations per step (0 for WCSPH)
   double gpu_s = 0;
+  std::vector<std::string> warnings{};  // the model's warnings, also printed to stderr
 };
 
 RunResult run_simulation(const RunOptions& options);

@@ -6,6 +6,7 @@
 // Case 15 (the 100 000-step hydrostatic tank, ~17 minutes) is in tests/extremes/test_long_run.cpp.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <regex>
@@ -183,8 +184,9 @@ TEST(Extremes, ThrownOutAtHighSpeed) {
 }
 
 // 10. The tank 1e4 m from the origin: float64 matches the tank at the origin; in float32 the
-// positions are quantised to 1e-3 m (a tenth of the spacing), the density turns noisy and the guard
-// stops the run cleanly (observed at step ~150 of 180).
+// positions are quantised to 1e-3 m (a tenth of the spacing), the model warns, and the density turns
+// noisy (measured: max |v| 3.9 m/s against 1.0 at the origin; with the earlier mirrored wall term
+// the guard stopped it at step ~150 of 180).
 TEST(Extremes, FarFromOriginFloat32AndFloat64) {
   std::vector<std::string> far = {"domain.min=[10000.0, 10000.0]", "domain.max=[10000.2, 10000.2]",
                                   "fluid.box[0].min=[10000.0, 10000.0]", "fluid.box[0].max=[10000.1, 10000.1]"};
@@ -195,8 +197,15 @@ TEST(Extremes, FarFromOriginFloat32AndFloat64) {
   auto o64 = run_case("far_fp64", kTank, f64);
   expect(o64, Expect::stable);
   EXPECT_NEAR(o64.last_max_speed, at_origin.last_max_speed, 0.05 * at_origin.last_max_speed + 1e-3);
+  EXPECT_TRUE(at_origin.run.warnings.empty());
+  EXPECT_TRUE(o64.run.warnings.empty());
+  // float32 at 10 km resolves 0.98 mm = 0.1 spacings: the run warns, and its result is not the
+  // origin's (the guard stops it, or its speeds are off by more than half)
   auto o32 = run_case("far_fp32", kTank, far);
-  expect(o32, Expect::guard_stops);
+  ASSERT_EQ(o32.run.warnings.size(), 1u);
+  EXPECT_NE(o32.run.warnings[0].find("float64"), std::string::npos) << o32.run.warnings[0];
+  if (o32.run.exit_code == 1) expect(o32, Expect::guard_stops);
+  else EXPECT_GT(std::abs(o32.last_max_speed - at_origin.last_max_speed), 0.5 * at_origin.last_max_speed);
 }
 
 // 11. A fluid layer one particle high on the floor: stable.
@@ -274,8 +283,17 @@ TEST(Extremes, ThreeDimensional) {
 
 // 14, continued: 3D versions of 3, 4, 5, 7, 9 and 11 in the same 3D box (c derived: 14 m/s).
 TEST(Extremes, ThreeDimensionalSoundViscosityFewParticles) {
+  // the 0.1 m column at c = 1.4 m/s: 24 % hydrostatic compression at the floor by the EOS; the
+  // computed density (the wall's part bounded to 1.01 rho0) starts at 19 %, just inside the 20 % guard:
+  // the run may complete, but its log must report the compression
   auto slow = run_case("3d_sound_x0.1", kBox3d, {"fluid.speed_of_sound=1.4"});
-  expect(slow, Expect::guard_stops);
+  if (slow.run.exit_code == 1) {
+    expect(slow, Expect::guard_stops);
+  } else {
+    auto err = io::read_csv_columns(slow.dir + "/log.csv")["density_error_max"];
+    ASSERT_FALSE(err.empty());
+    EXPECT_GT(*std::max_element(err.begin(), err.end()), 0.15) << "the log must show the compression";
+  }
   auto fast = run_case("3d_sound_x10", kBox3d, {"fluid.speed_of_sound=140.0"});
   expect(fast, Expect::stable);
   auto inviscid = run_case("3d_viscosity_0", kBox3d, {"fluid.viscosity=0.0"});

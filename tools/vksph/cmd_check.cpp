@@ -45,6 +45,7 @@ Command check_command() {
       sim.initialize();
       const Plan& p = sim.plan();
       const auto& sc = m.scene;
+      for (const auto& w : m.warnings) std::printf("%s\n", w.c_str());
       std::printf("scene      %s (hash %s)\n", s.source.c_str(), s.hash.c_str());
       std::printf("device     %s (%s)\n", ctx.info().name.c_str(), ctx.info().type.c_str());
       std::printf("model      %dD %s, kernel %s, %s, eos %s, boundary %s\n", m.dimension, name_of(sc.simulation.solver),
