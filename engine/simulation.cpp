@@ -89,6 +89,7 @@ Plan make_plan(const Model& m, uint32_t nf, uint32_t nb, uint32_t wg) {
     if (wall_pressure) {
       fixed("boundary_rest_fluid", 2 * r * nb);
       fixed("boundary_pressure", 2 * r * nb);
+      fixed("boundary_pressured", 4ull * nb);  // at most
     }
     fixed("boundary_position", 2 * 4 * r * nb);  // + sorted copy
     fixed("boundary_velocity", 2 * 4 * r * nb);
@@ -203,6 +204,8 @@ Simulation::Simulation(gpu::Context& ctx, const Model& model, bool timing, const
     boundary_rest_fluid_ = boundary_rest_fluid(model_, boundary_positions_);
     boundary_rest_fluid_buf_ = std::make_unique<Buffer>(ctx, uint64_t(boundary_count_) * 2 * real_bytes_, "boundary_rest_fluid");
     boundary_pressure_ = std::make_unique<Buffer>(ctx, uint64_t(boundary_count_) * 2 * real_bytes_, "boundary_pressure");
+    for (const auto& r : boundary_rest_fluid_) pressured_count_ += r.phi > 0;
+    boundary_pressured_ = std::make_unique<Buffer>(ctx, 4ull * std::max(pressured_count_, 1u), "boundary_pressured");
   }
 
   // The fluid set: every buffer the step's passes read or write.
@@ -240,7 +243,8 @@ void Simulation::bind_fluid(gpu::Bindings& f) const {
       .bind(gpu::B_PRESSURE_ACCEL, pressure_accel_ ? *pressure_accel_ : *dummy_)
       .bind(gpu::B_SOLVER_STATE, solver_state_ ? *solver_state_ : *dummy_)
       .bind(gpu::B_BOUNDARY_REST_FLUID, boundary_rest_fluid_buf_ ? *boundary_rest_fluid_buf_ : *dummy_)
-      .bind(gpu::B_BOUNDARY_PRESSURE, boundary_pressure_ ? *boundary_pressure_ : *dummy_);
+      .bind(gpu::B_BOUNDARY_PRESSURE, boundary_pressure_ ? *boundary_pressure_ : *dummy_)
+      .bind(gpu::B_BOUNDARY_PRESSURED, boundary_pressured_ ? *boundary_pressured_ : *dummy_);
   grid_->bind(f);
 }
 
@@ -360,15 +364,25 @@ void Simulation::set_state(const std::vector<Vec3>& position, const std::vector<
       // (phi_b, head_b) in the boundary grid's sorted order (the sort is only known on the device)
       stream_->submit_and_wait();
       auto order = boundary_->id.read<uint32_t>(boundary_count_);
-      std::vector<double> rest(2ull * boundary_count_);
-      for (uint32_t k = 0; k < boundary_count_; ++k)
-        rest[2 * k] = boundary_rest_fluid_[order[k]].phi, rest[2 * k + 1] = boundary_rest_fluid_[order[k]].head;
-      if (cfg_.fp64) {
-        boundary_rest_fluid_buf_->upload(rest.data(), rest.size() * 8);
-      } else {
-        std::vector<float> f(rest.begin(), rest.end());
-        boundary_rest_fluid_buf_->upload(f.data(), f.size() * 4);
+      std::vector<double> rest(2ull * boundary_count_), start(2ull * boundary_count_);
+      std::vector<uint32_t> pressured;
+      for (uint32_t k = 0; k < boundary_count_; ++k) {
+        const WallRestFluid& w = boundary_rest_fluid_[order[k]];
+        rest[2 * k] = w.phi, rest[2 * k + 1] = w.head;
+        start[2 * k] = model_.scene.fluid.rest_density, start[2 * k + 1] = 0.0;  // (rho_b, p_b / rho_b^2)
+        if (w.phi > 0) pressured.push_back(k);
       }
+      auto upload_reals = [&](Buffer& b, const std::vector<double>& v) {
+        if (cfg_.fp64) {
+          b.upload(v.data(), v.size() * 8);
+        } else {
+          std::vector<float> f(v.begin(), v.end());
+          b.upload(f.data(), f.size() * 4);
+        }
+      };
+      upload_reals(*boundary_rest_fluid_buf_, rest);
+      upload_reals(*boundary_pressure_, start);
+      if (!pressured.empty()) boundary_pressured_->upload(pressured.data(), pressured.size() * 4);
       stream_->begin();
     }
   } else {
@@ -401,15 +415,11 @@ void Simulation::record_dynamics(gpu::Stream& s, uint32_t flags) {
   grid_->record_build(s, *fluid_set_, cfg_, *fluid_, 4 * real_bytes_);
   if (wall_pressure_pass_) {
     gpu::Push w = p;
-    w.n = boundary_count_;
-    s.dispatch(ctx_->pipeline("compute_wall_pressure", cfg_.fp64, cfg_.spec), *fluid_set_, w, boundary_count_);
+    w.n = pressured_count_;
+    if (pressured_count_ > 0)
+      s.dispatch(ctx_->pipeline("compute_wall_pressure", cfg_.fp64, cfg_.spec), *fluid_set_, w, pressured_count_);
   }
   s.dispatch(ctx_->pipeline("compute_density", cfg_.fp64, cfg_.spec), *fluid_set_, p, fluid_count_);
-  if (wall_pressure_pass_) {
-    gpu::Push w = p;
-    w.n = boundary_count_;
-    s.dispatch(ctx_->pipeline("compute_wall_pressure", cfg_.fp64, cfg_.spec), *fluid_set_, w, boundary_count_);
-  }
   s.dispatch(ctx_->pipeline("compute_forces", cfg_.fp64, cfg_.spec), *fluid_set_, p, fluid_count_);
   s.dispatch(ctx_->pipeline("reduce_stats", cfg_.fp64, cfg_.spec), *fluid_set_, p, fluid_count_);
   gpu::Push q{};

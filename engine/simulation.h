@@ -138,7 +138,8 @@ class Simulation {
   // WCSPH with boundary particles only: the wall's own pressure field (compute_wall_pressure)
   bool wall_pressure_pass_ = false;
   std::vector<WallRestFluid> boundary_rest_fluid_;  // per boundary particle, in make_boundary order
-  std::unique_ptr<gpu::Buffer> boundary_rest_fluid_buf_, boundary_pressure_;
+  uint32_t pressured_count_ = 0;  // wall particles with phi_b > 0
+  std::unique_ptr<gpu::Buffer> boundary_rest_fluid_buf_, boundary_pressure_, boundary_pressured_;
   std::unique_ptr<ParticleBuffers> fluid_, boundary_;
   std::unique_ptr<NeighbourGrid> grid_, boundary_grid_;
   std::unique_ptr<gpu::Bindings> fluid_set_, boundary_set_;

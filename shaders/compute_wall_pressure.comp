@@ -19,15 +19,15 @@ layout(std430, binding = B_CELL_END) readonly buffer End { uint cell_end[]; };
 layout(std430, binding = B_BOUNDARY_POSITION) readonly buffer BPos { real4 boundary_position[]; };
 layout(std430, binding = B_BOUNDARY_REST_FLUID) readonly buffer BRest { real2 boundary_rest_fluid[]; };
 layout(std430, binding = B_BOUNDARY_PRESSURE) writeonly buffer BPres { real2 boundary_pressure[]; };
+layout(std430, binding = B_BOUNDARY_PRESSURED) readonly buffer BList { uint pressured[]; };
 
+// One invocation per wall particle with phi_b > 0 (the list); the others (deep layers, obstacle
+// cores: no rest fluid within reach) keep (rho0, 0), written once at setup.
 void main() {
-  uint b = global_index();
-  if (b >= pc.n) return;
+  uint k = global_index();
+  if (k >= pc.n) return;
+  uint b = pressured[k];
   real phi = boundary_rest_fluid[b].x, head = boundary_rest_fluid[b].y;
-  if (phi <= 0.0) {  // no rest fluid within reach (deep layers, obstacle cores): no pressure term
-    boundary_pressure[b] = real2(P.rest_density, 0.0);
-    return;
-  }
   real3 xb = boundary_position[b].xyz;
   precise real sum = 0.0;
   NEIGHBOUR_LOOP_BEGIN(xb, position, cell_start, cell_end)

@@ -288,6 +288,13 @@ TEST(PcisphPlan, BuffersAndPassesExistOnlyForPcisph) {
   EXPECT_NE(passes(pc).find("pcisph_correct_pressure"), std::string::npos);
   s.simulation.solver = Solver::wcsph;
   Plan wc = make_plan(make_model(s), 1000, 100, 64);
+  // the wall's own pressure field is WCSPH's, and only with wall particles
+  EXPECT_NE(passes(wc).find("compute_wall_pressure"), std::string::npos);
+  EXPECT_TRUE(has(wc, "boundary_rest_fluid") && has(wc, "boundary_pressure"));
+  EXPECT_EQ(passes(pc).find("compute_wall_pressure"), std::string::npos);
+  EXPECT_FALSE(has(pc, "boundary_rest_fluid"));
+  EXPECT_EQ(passes(make_plan(make_model(s), 1000, 0, 64)).find("compute_wall_pressure"), std::string::npos)
+      << "no wall particles, no wall pass";
   EXPECT_FALSE(has(wc, "predicted_position"));
   EXPECT_FALSE(has(wc, "pressure_accel"));
   EXPECT_EQ(passes(wc).find("pcisph"), std::string::npos);

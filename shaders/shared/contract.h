@@ -56,7 +56,7 @@ VKSPH_CONST BAD_INTEGRATE = 4u;     // integrate
 VKSPH_CONST BAD_PCISPH = 8u;        // pcisph_correct_pressure / pcisph_pressure_force
 
 // Descriptor bindings (one set, one pipeline layout for every pass).
-VKSPH_CONST BINDING_COUNT = 31;
+VKSPH_CONST BINDING_COUNT = 32;
 VKSPH_CONST B_PARAMS = 0;            // SimParams
 VKSPH_CONST B_POSITION = 1;          // real4, w = 1 active / 0 lost
 VKSPH_CONST B_VELOCITY = 2;          // real4
@@ -87,7 +87,8 @@ VKSPH_CONST B_PREDICTED_POSITION = 26; // PCISPH: real4 x* = x + dt v*, w = acti
 VKSPH_CONST B_PRESSURE_ACCEL = 27;   // PCISPH: real4 pressure acceleration (after integrate: the total)
 VKSPH_CONST B_SOLVER_STATE = 28;     // PCISPH: PcisphState
 VKSPH_CONST B_BOUNDARY_REST_FLUID = 29; // WCSPH walls: real2 per boundary particle (sorted): phi_b, head_b [Pa]
-VKSPH_CONST B_BOUNDARY_PRESSURE = 30; // WCSPH walls: real per boundary particle (sorted), p_b / rho_b^2 this step
+VKSPH_CONST B_BOUNDARY_PRESSURE = 30; // WCSPH walls: real2 per boundary particle (sorted): rho_b, p_b / rho_b^2 this step
+VKSPH_CONST B_BOUNDARY_PRESSURED = 31; // WCSPH walls: uint sorted index of each wall particle with phi_b > 0
 
 // Push constants, shared by every pipeline (32 bytes; Vulkan guarantees 128).
 struct Push {
