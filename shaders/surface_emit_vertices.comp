@@ -2,9 +2,11 @@
 // Surfaces, step 7: one vertex per crossed grid edge, owned by the edge's lower point (welded:
 // every cell around the edge refers to it), placed by linear interpolation of f; the normal is
 // -grad f / |grad f| from the SPH gradient at the vertex, and the velocity (optional) is the
-// Shepard-normalised SPH interpolation sum W v_j / sum W.
+// Shepard-normalised SPH interpolation sum W v_j / sum W, with the anisotropic kernels when the
+// field has them.
 #include "shaders/glsl/common.glsl"
 #include "shaders/glsl/surface.glsl"
+#include "shaders/glsl/surface_anisotropic.glsl"
 
 layout(std430, binding = B_POSITION_SORTED) readonly buffer PosS { vec4 position_sorted[]; };
 layout(std430, binding = B_VELOCITY_SORTED) readonly buffer VelS { vec4 velocity_sorted[]; };
@@ -12,6 +14,8 @@ layout(std430, binding = B_CELL_START) readonly buffer Start { uint cell_start[]
 layout(std430, binding = B_CELL_END) readonly buffer End { uint cell_end[]; };
 layout(std430, binding = B_SURFACE_BRICK_COORD) readonly buffer Bricks { ivec4 brick_coord[]; };
 layout(std430, binding = B_SURFACE_BRICK_NEIGHBOURS) readonly buffer Nbrs { uint brick_neighbours[]; };
+layout(std430, binding = B_SURFACE_CENTRES) readonly buffer Centres { vec4 centres[]; };
+layout(std430, binding = B_SURFACE_ANISOTROPY) readonly buffer Aniso { vec4 anisotropy[]; };
 layout(std430, binding = B_SURFACE_FIELD) readonly buffer Field { float field[]; };
 layout(std430, binding = B_SURFACE_VERTEX_SOURCE) readonly buffer Source { uint vertex_source[]; };
 layout(std430, binding = B_SURFACE_VERTICES) writeonly buffer Verts { vec4 vertices[]; };
@@ -41,15 +45,34 @@ void main() {
   vec3 grad = vec3(0.0);
   vec3 vsum = vec3(0.0);
   float wsum = 0.0;
-  SURFACE_NEIGHBOUR_LOOP_BEGIN(x, position_sorted, cell_start, cell_end)
-    float d = sqrt(d2);
-    if (d > 0.0) grad += (spline_dw(d) / d) * r;
-    if ((S.flags & SURFACE_VELOCITY) != 0u) {
-      float w = spline_w(d);
-      vsum += w * velocity_sorted[j].xyz;
-      wsum += w;
-    }
-  SURFACE_NEIGHBOUR_LOOP_END
+  if ((S.flags & SURFACE_ANISOTROPIC) != 0u) {
+    // grad of det(G) P(|G (x - c)|) = det(G) P'(q) G u / q, u = G (x - c) (G symmetric)
+    SURFACE_RADIUS_LOOP_BEGIN(x, S.reach, position_sorted, cell_start, cell_end)
+      vec4 c = centres[j];
+      vec3 d = x - c.xyz;
+      if (dot(d, d) >= c.w * c.w) continue;
+      vec4 g0 = anisotropy[2u * j], g1 = anisotropy[2u * j + 1u];
+      vec3 u = apply_g(g0, g1, d);
+      float q = length(u);
+      if (q >= 2.0) continue;
+      if (q > 0.0) grad += (g0.w * unit_spline_dq(q) / q) * apply_g(g0, g1, u);
+      if ((S.flags & SURFACE_VELOCITY) != 0u) {
+        float w = g0.w * unit_spline(q);
+        vsum += w * velocity_sorted[j].xyz;
+        wsum += w;
+      }
+    SURFACE_RADIUS_LOOP_END
+  } else {
+    SURFACE_NEIGHBOUR_LOOP_BEGIN(x, position_sorted, cell_start, cell_end)
+      float d = sqrt(d2);
+      if (d > 0.0) grad += (spline_dw(d) / d) * r;
+      if ((S.flags & SURFACE_VELOCITY) != 0u) {
+        float w = spline_w(d);
+        vsum += w * velocity_sorted[j].xyz;
+        wsum += w;
+      }
+    SURFACE_NEIGHBOUR_LOOP_END
+  }
   vec3 n = -grad;
   float len = length(n);
   if (len > 0.0) n /= len;

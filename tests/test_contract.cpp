@@ -94,7 +94,10 @@ TEST(Contract, SurfaceParamsMatchStd430) {
   std::vector<uint32_t> want = {offsetof(S, origin), offsetof(S, cell_size), offsetof(S, support), offsetof(S, iso),
                                 offsetof(S, kernel_norm), offsetof(S, kernel_grad_norm), offsetof(S, volume),
                                 offsetof(S, brick_count), offsetof(S, particle_count), offsetof(S, hash_size),
-                                offsetof(S, flags), offsetof(S, hash_dim_x), offsetof(S, hash_dim_y)};
-  for (const char* pass : {"surface_compute_field", "surface_emit_vertices"})
+                                offsetof(S, flags), offsetof(S, hash_dim_x), offsetof(S, hash_dim_y),
+                                offsetof(S, aniso_radius), offsetof(S, aniso_lambda), offsetof(S, aniso_kr),
+                                offsetof(S, aniso_ks), offsetof(S, aniso_kn), offsetof(S, aniso_max_axis),
+                                offsetof(S, aniso_min_neighbours), offsetof(S, reach)};
+  for (const char* pass : {"surface_compute_field", "surface_emit_vertices", "surface_compute_anisotropy"})
     EXPECT_EQ(spirv_member_offsets(shader_spirv(pass, false), want.size()), want) << pass;
 }

@@ -135,6 +135,30 @@ TEST(SurfaceCli, BadInputIsExitTwoWithOneLineAndNothingWritten) {
   EXPECT_EQ(files_in(dir), 2u) << "only the two inputs";
 }
 
+TEST(SurfaceCli, AnisotropicKernelOptionAndBadValues) {
+  auto dir = test::temp_dir("surface_cli_aniso");
+  write_foreign_vtu(dir + "/drop.vtu", ball(0.16));
+  auto r = run_cli("surface " + dir + "/drop.vtu --spacing 0.02 --kernel anisotropic -o " + dir + "/aniso.ply");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("closed"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("anisotropic"), std::string::npos) << r.output;
+  r = run_cli("surface " + dir + "/drop.vtu --spacing 0.02 --kernel anisotropic --centre-smoothing 0.9 -o " + dir +
+              "/smooth.ply");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(io::read_file(dir + "/aniso.ply"), io::read_file(dir + "/smooth.ply"));
+  // a bad kernel name, a smoothing out of range or without the anisotropic kernel: exit 2, one line
+  for (auto [bad, names] : {std::pair{"--kernel anisotrop", "--kernel"},
+                             {"--kernel anisotropic --centre-smoothing 1.5", "centre-smoothing"},
+                             {"--centre-smoothing 0.5", "centre-smoothing"}}) {
+    SCOPED_TRACE(bad);
+    r = run_cli("surface " + dir + "/drop.vtu --spacing 0.02 " + bad + " -o " + dir + "/bad.ply");
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+    EXPECT_NE(r.output.find(names), std::string::npos) << r.output;
+  }
+  EXPECT_FALSE(fs::exists(dir + "/bad.ply"));
+}
+
 TEST(SurfaceCli, RunDirectoryGivesSeriesWithTheSameTimesAndResumes) {
   auto dir = test::temp_dir("surface_cli_run");
   write_run(dir, 3);

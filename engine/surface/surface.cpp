@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <unordered_map>
@@ -56,28 +57,60 @@ void validate(const Parameters& p) {
   positive(p.support, "support");
   positive(p.cell, "cell");
   positive(p.iso, "iso");
+  if (p.kernel == Kernel::anisotropic) {
+    const Anisotropy& a = p.anisotropy;
+    positive(a.radius, "anisotropic radius");
+    positive(a.ks, "k_s");
+    positive(a.kn, "k_n");
+    positive(a.max_axis, "anisotropic max axis");
+    if (!(a.kr >= 1) || !std::isfinite(a.kr)) throw std::invalid_argument("k_r must be >= 1 (got " + std::to_string(a.kr) + ")");
+    if (!(a.lambda >= 0 && a.lambda <= 1))
+      throw std::invalid_argument("centre-smoothing must be in [0, 1] (got " + std::to_string(a.lambda) + ")");
+  }
 }
 
-Band build_band(std::span<const double> pts, double r, double cell) {
-  Band band;
-  band.cell = cell;
+Kernel kernel_from_name(const std::string& name) {
+  if (name == "isotropic") return Kernel::isotropic;
+  if (name == "anisotropic") return Kernel::anisotropic;
+  throw std::invalid_argument("kernel must be isotropic or anisotropic (got '" + name + "')");
+}
+
+const char* kernel_name(Kernel k) { return k == Kernel::anisotropic ? "anisotropic" : "isotropic"; }
+
+std::array<double, 3> band_origin(std::span<const double> pts, double margin, double cell) {
+  std::array<double, 3> lo{}, origin{};
   const size_t n = pts.size() / 3;
-  if (n == 0) return band;
-  std::array<double, 3> lo{}, hi{};
-  for (int a = 0; a < 3; ++a) lo[a] = hi[a] = pts[a];
+  if (n == 0) return origin;
+  for (int a = 0; a < 3; ++a) lo[a] = pts[a];
   for (size_t i = 0; i < n; ++i)
     for (int a = 0; a < 3; ++a) {
       double v = pts[3 * i + a];
       if (!std::isfinite(v)) throw std::invalid_argument("particle " + std::to_string(i) + " has a non-finite position");
       lo[a] = std::min(lo[a], v);
-      hi[a] = std::max(hi[a], v);
     }
-  // origin on the cell lattice, two cells below the lowest support
-  for (int a = 0; a < 3; ++a) band.origin[a] = cell * std::floor((lo[a] - r) / cell - 2.0);
+  // on the cell lattice, two cells below the lowest support
+  for (int a = 0; a < 3; ++a) origin[a] = cell * std::floor((lo[a] - margin) / cell - 2.0);
+  return origin;
+}
+
+Band build_band(std::span<const double> pts, double r, double cell) {
+  return build_band(pts, r, cell, band_origin(pts, r, cell));
+}
+
+Band build_band(std::span<const double> pts, double r, double cell, std::array<double, 3> origin) {
+  Band band;
+  band.cell = cell;
+  const size_t n = pts.size() / 3;
+  if (n == 0) return band;
+  band.origin = origin;
+  std::array<double, 3> hi{};
+  for (int a = 0; a < 3; ++a) hi[a] = pts[a];
+  for (size_t i = 0; i < n; ++i)
+    for (int a = 0; a < 3; ++a) hi[a] = std::max(hi[a], pts[3 * i + a]);
   const double brick_edge = cell * B;
   for (int a = 0; a < 3; ++a)
     if ((hi[a] + r - band.origin[a]) / brick_edge > double(1 << 20))
-      throw std::invalid_argument("the particles span " + std::to_string(hi[a] - lo[a]) +
+      throw std::invalid_argument("the particles span " + std::to_string(hi[a] - band.origin[a]) +
                                   " m, more than 2^23 marching-cubes cells on one axis: raise the cell size");
   // particles' boxes per brick they lie in
   struct Box { double lo[3], hi[3]; };
@@ -136,7 +169,8 @@ Reconstructor::Reconstructor(gpu::Context& ctx, Parameters p) : ctx_(&ctx), p_(p
                            "add_block_offsets", "scatter_cells", "sort_cells", "find_cell_ranges",
                            "surface_reorder_particles", "surface_compute_field", "surface_classify_cells",
                            "surface_scan_bricks", "surface_list_vertices", "surface_emit_vertices",
-                           "surface_emit_triangles"})
+                           "surface_emit_triangles", "surface_compute_anisotropy",
+                           "surface_compute_anisotropic_field"})
     ctx.pipeline(pass);
   pipeline_ms_ = ms_since(t0);
 }
@@ -151,8 +185,16 @@ std::vector<float> Reconstructor::last_field() const {
 Mesh Reconstructor::reconstruct(std::span<const double> points, std::span<const double> velocity) {
   auto t0 = Clock::now();
   stats_ = {};
-  band_ = build_band(points, p_.support * p_.spacing, p_.cell * p_.spacing);
-  stats_.band_ms = ms_since(t0);
+  kernels_ = {};
+  const bool aniso = p_.kernel == Kernel::anisotropic;
+  // anisotropic: the band waits for the kernels' reach (run)
+  if (!aniso) {
+    band_ = build_band(points, p_.support * p_.spacing, p_.cell * p_.spacing);
+    stats_.band_ms = ms_since(t0);
+  } else {
+    band_ = Band{};
+    band_.cell = p_.cell * p_.spacing;
+  }
   Mesh m = run(points, p_.velocity ? velocity : std::span<const double>{}, nullptr, p_.iso);
   stats_.total_ms = ms_since(t0);
   return m;
@@ -181,22 +223,22 @@ Mesh Reconstructor::run(std::span<const double> points, std::span<const double> 
                         const std::vector<float>* host_field, double iso) {
   Mesh mesh;
   const uint32_t n = uint32_t(points.size() / 3);
+  const bool aniso = !host_field && p_.kernel == Kernel::anisotropic;
   stats_.particles = n;
-  stats_.bricks = band_.bricks.size();
-  stats_.points = band_.points();
-  if (band_.bricks.empty()) {
+  if (aniso && n > 0) {
+    // the band's origin below every kernel: reach <= max_axis support, shift <= lambda r_c
+    const double r = p_.support * p_.spacing, rc = p_.anisotropy.radius * r;
+    band_.origin = band_origin(points, p_.anisotropy.max_axis * r + p_.anisotropy.lambda * rc, band_.cell);
+  }
+  if (band_.bricks.empty() && !(aniso && n > 0)) {
     field_.reset();
     return mesh;
   }
-  if (band_.points() > std::numeric_limits<uint32_t>::max() / 2)
-    throw std::runtime_error("surface: the band has " + std::to_string(band_.points()) +
-                             " grid points, more than one pass can index: raise the cell size");
   const bool with_velocity = !velocity.empty();
   if (with_velocity && velocity.size() != points.size())
     throw std::invalid_argument("surface: velocity has " + std::to_string(velocity.size() / 3) + " entries for " +
                                 std::to_string(n) + " particles");
   gpu::Context& ctx = *ctx_;
-  const uint32_t npts = uint32_t(band_.points());
   // neighbour cells: the particles' box of cells when it has at most max(N, 1024) cells, else a
   // table of that size the box wraps around (glsl/surface.glsl)
   const double r_m = p_.support * p_.spacing;
@@ -210,7 +252,7 @@ Mesh Reconstructor::run(std::span<const double> points, std::span<const double> 
   const uint64_t box_cells = hash_dims[0] * hash_dims[1] * hash_dims[2];
   const uint32_t hash_size = n > 0 ? uint32_t(std::min<uint64_t>(box_cells, std::max<uint32_t>(n, 1024))) : 1;
 
-  // constants
+  // constants (brick_count follows the band)
   gpu::SurfaceParams sp{};
   sp.origin = {float(band_.origin[0]), float(band_.origin[1]), float(band_.origin[2]), 0.f};
   const double r = p_.support * p_.spacing;
@@ -220,13 +262,21 @@ Mesh Reconstructor::run(std::span<const double> points, std::span<const double> 
   sp.kernel_norm = float(8.0 / (M_PI * r * r * r));
   sp.kernel_grad_norm = float(8.0 / (M_PI * r * r * r) * 2.0 / r);
   sp.volume = float(p_.spacing * p_.spacing * p_.spacing);
-  sp.brick_count = uint32_t(band_.bricks.size());
   sp.particle_count = n;
   sp.hash_size = hash_size;
-  sp.flags = with_velocity ? gpu::SURFACE_VELOCITY : 0u;
+  sp.flags = (with_velocity ? gpu::SURFACE_VELOCITY : 0u) | (aniso ? gpu::SURFACE_ANISOTROPIC : 0u);
   // wrapped to 32 bits like the shader's arithmetic (only the key's spread matters there)
   sp.hash_dim_x = uint32_t(hash_dims[0]);
   sp.hash_dim_y = uint32_t(hash_dims[1]);
+  const Anisotropy& an = p_.anisotropy;
+  sp.aniso_radius = float(an.radius * r);
+  sp.aniso_lambda = float(an.lambda);
+  sp.aniso_kr = float(an.kr);
+  sp.aniso_ks = float(an.ks / kFullNeighbourhoodVariance);
+  sp.aniso_kn = float(an.kn);
+  sp.aniso_max_axis = float(an.max_axis);
+  sp.aniso_min_neighbours = an.min_neighbours;
+  sp.reach = float(r);
   gpu::Buffer params(ctx, sizeof(sp), "surface_params");
   params.upload(&sp, sizeof(sp));
 
@@ -237,11 +287,77 @@ Mesh Reconstructor::run(std::span<const double> points, std::span<const double> 
       pos4[4 * i + a] = float(points[3 * i + a]);
       if (with_velocity) vel4[4 * i + a] = float(velocity[3 * i + a]);
     }
-  gpu::Buffer position(ctx, pos4.size() * 4, "surface_position"), position_sorted(ctx, pos4.size() * 4, "surface_position_sorted");
+  const uint32_t nbuf = std::max<uint32_t>(n, 1);
+  gpu::Buffer position(ctx, std::max<size_t>(pos4.size(), 4) * 4, "surface_position"),
+      position_sorted(ctx, std::max<size_t>(pos4.size(), 4) * 4, "surface_position_sorted");
   gpu::Buffer vel(ctx, vel4.size() * 4, "surface_velocity"), vel_sorted(ctx, vel4.size() * 4, "surface_velocity_sorted");
-  position.write(std::span<const float>(pos4));
+  if (n > 0) position.write(std::span<const float>(pos4));
   if (with_velocity) vel.write(std::span<const float>(vel4));
-  NeighbourGrid grid(ctx, std::max<uint32_t>(n, 1), hash_size, GridSort::counting, "surface_");
+  NeighbourGrid grid(ctx, nbuf, hash_size, GridSort::counting, "surface_");
+  // anisotropic kernels (a vec4 placeholder each when isotropic: the vertex pass binds them)
+  gpu::Buffer centres(ctx, aniso ? uint64_t(nbuf) * 16 : 16, "surface_centres");
+  gpu::Buffer shapes(ctx, aniso ? uint64_t(nbuf) * 32 : 32, "surface_anisotropy");
+  gpu::Buffer reach(ctx, 16, "surface_reach");
+
+  gpu::Bindings set(ctx);
+  set.bind(gpu::B_PARAMS, params).bind(gpu::B_POSITION, position).bind(gpu::B_VELOCITY, vel)
+      .bind(gpu::B_POSITION_SORTED, position_sorted).bind(gpu::B_VELOCITY_SORTED, vel_sorted)
+      .bind(gpu::B_SURFACE_CENTRES, centres).bind(gpu::B_SURFACE_ANISOTROPY, shapes).bind(gpu::B_SURFACE_REACH, reach);
+  grid.bind(set);
+
+  gpu::Stream s(ctx, timing_);
+  gpu::Push pc{};
+  auto t1 = Clock::now();
+  s.begin();
+  s.fill(grid.cell_start(), gpu::CELL_EMPTY);
+  if (n > 0) {
+    // neighbour grid over hashed cells: key -> counting sort -> ranges -> reorder
+    pc.n = n;
+    s.dispatch(ctx.pipeline("surface_hash_particles"), set, pc, n);
+    grid.record_sort(s, set);
+    s.dispatch(ctx.pipeline("find_cell_ranges"), set, pc, n);
+    s.dispatch(ctx.pipeline("surface_reorder_particles"), set, pc, n);
+  }
+  if (aniso) {
+    // kernel shapes, then the band covering their reach (host)
+    s.fill(reach, 0u);
+    s.dispatch(ctx.pipeline("surface_compute_anisotropy"), set, pc, n);
+    s.submit_and_wait();
+    uint32_t bits = reach.read<uint32_t>(1)[0];
+    float R = 0;
+    std::memcpy(&R, &bits, 4);
+    stats_.gpu_anisotropy_ms = ms_since(t1);
+    if (keep_kernels_) {
+      auto pairs = grid.pairs().read<uint32_t>(uint64_t(n) * 2);
+      auto c = centres.read<float>(uint64_t(n) * 4), g = shapes.read<float>(uint64_t(n) * 8);
+      kernels_.centres.assign(size_t(n) * 4, 0.f);
+      kernels_.g.assign(size_t(n) * 8, 0.f);
+      for (uint32_t i = 0; i < n; ++i) {
+        uint32_t src = pairs[2 * i + 1];
+        std::copy_n(&c[4 * size_t(i)], 4, &kernels_.centres[4 * size_t(src)]);
+        std::copy_n(&g[8 * size_t(i)], 8, &kernels_.g[8 * size_t(src)]);
+      }
+    }
+    auto tb = Clock::now();
+    // rounded up so float32 distances at the reach stay inside
+    const double radius = double(R) * (1 + 1e-5);
+    band_ = build_band(points, radius, band_.cell, band_.origin);
+    stats_.band_ms = ms_since(tb);
+    sp.reach = float(radius);
+  } else {
+    s.submit_and_wait();
+  }
+  // the set is rebound below: a new command buffer
+  s.begin();
+  stats_.reach = sp.reach;
+  stats_.bricks = band_.bricks.size();
+  stats_.points = band_.points();
+  if (band_.points() > std::numeric_limits<uint32_t>::max() / 2)
+    throw std::runtime_error("surface: the band has " + std::to_string(band_.points()) +
+                             " grid points, more than one pass can index: raise the cell size");
+  const uint32_t npts = uint32_t(band_.points());
+  sp.brick_count = uint32_t(band_.bricks.size());
+  params.upload(&sp, sizeof(sp));
 
   // band
   gpu::Buffer bricks(ctx, band_.bricks.size() * 16, "surface_brick_coord");
@@ -256,35 +372,18 @@ Mesh Reconstructor::run(std::span<const double> points, std::span<const double> 
   gpu::Buffer brick_totals(ctx, uint64_t(nb) * 8, "surface_brick_totals");
   gpu::ExclusiveScan brick_scan(ctx, brick_totals, 2ull * nb);
   if (host_field) field_->write(std::span<const float>(*host_field));
-
-  gpu::Bindings set(ctx);
-  set.bind(gpu::B_PARAMS, params).bind(gpu::B_POSITION, position).bind(gpu::B_VELOCITY, vel)
-      .bind(gpu::B_POSITION_SORTED, position_sorted).bind(gpu::B_VELOCITY_SORTED, vel_sorted)
-      .bind(gpu::B_SURFACE_BRICK_COORD, bricks).bind(gpu::B_SURFACE_BRICK_NEIGHBOURS, nbrs)
+  set.bind(gpu::B_SURFACE_BRICK_COORD, bricks).bind(gpu::B_SURFACE_BRICK_NEIGHBOURS, nbrs)
       .bind(gpu::B_SURFACE_FIELD, *field_).bind(gpu::B_SURFACE_CELL_INFO, info)
       .bind(gpu::B_SURFACE_VERT_OFFSET, vert_offset).bind(gpu::B_SURFACE_TRI_OFFSET, tri_offset)
       .bind(gpu::B_SURFACE_TABLE, *table_).bind(gpu::B_SURFACE_BRICK_TOTALS, brick_totals);
-  grid.bind(set);
 
-  auto t1 = Clock::now();
-  gpu::Stream s(ctx, timing_);
-  s.begin();
-  gpu::Push pc{};
-  s.fill(grid.cell_start(), gpu::CELL_EMPTY);
-  if (n > 0) {
-    // neighbour grid over hashed cells: key -> counting sort -> ranges -> reorder
-    pc.n = n;
-    s.dispatch(ctx.pipeline("surface_hash_particles"), set, pc, n);
-    grid.record_sort(s, set);
-    s.dispatch(ctx.pipeline("find_cell_ranges"), set, pc, n);
-    s.dispatch(ctx.pipeline("surface_reorder_particles"), set, pc, n);
-  }
+  auto t2 = Clock::now();
   pc = {};
   pc.n = npts;
   if (!host_field) {
     gpu::Push pr{};
     pr.n = npts / gpu::SURFACE_BRICK;  // rows of 8 points
-    s.dispatch(ctx.pipeline("surface_compute_field"), set, pr, pr.n);
+    s.dispatch(ctx.pipeline(aniso ? "surface_compute_anisotropic_field" : "surface_compute_field"), set, pr, pr.n);
   }
   s.dispatch(ctx.pipeline("surface_classify_cells"), set, pc, npts);
   // counts -> offsets: inside each brick, then over the bricks (vertex totals, then triangle totals)
@@ -295,12 +394,12 @@ Mesh Reconstructor::run(std::span<const double> points, std::span<const double> 
   s.submit_and_wait();
   const uint32_t nv = brick_totals.read<uint32_t>(1, uint64_t(nb) * 4)[0];
   const uint32_t nt = brick_scan.blocks().read<uint32_t>(1, uint64_t(brick_scan.block_count(2 * nb)) * 4)[0] - nv;
-  stats_.gpu_field_ms = ms_since(t1);
+  stats_.gpu_field_ms = ms_since(aniso ? t2 : t1);
   stats_.vertices = nv;
   stats_.triangles = nt;
   if (nt == 0 && nv == 0) return mesh;
 
-  auto t2 = Clock::now();
+  auto t3 = Clock::now();
   gpu::Buffer verts(ctx, uint64_t(nv) * 16, "surface_vertices"), normals(ctx, uint64_t(nv) * 16, "surface_normals");
   gpu::Buffer vvel(ctx, with_velocity ? uint64_t(nv) * 16 : 16, "surface_vertex_velocity");
   gpu::Buffer tris(ctx, uint64_t(nt) * 12, "surface_triangles");
@@ -314,10 +413,10 @@ Mesh Reconstructor::run(std::span<const double> points, std::span<const double> 
   s.dispatch(ctx.pipeline("surface_emit_vertices"), set, pv, nv);
   s.dispatch(ctx.pipeline("surface_emit_triangles"), set, pc, npts);
   s.submit_and_wait();
-  stats_.gpu_emit_ms = ms_since(t2);
+  stats_.gpu_emit_ms = ms_since(t3);
   stats_.pass_ms = s.pass_ms();
 
-  auto t3 = Clock::now();
+  auto t4 = Clock::now();
   auto v4 = verts.read<float>(uint64_t(nv) * 4), n4 = normals.read<float>(uint64_t(nv) * 4);
   mesh.points.resize(size_t(nv) * 3);
   mesh.normals.resize(size_t(nv) * 3);
@@ -333,7 +432,7 @@ Mesh Reconstructor::run(std::span<const double> points, std::span<const double> 
       for (int a = 0; a < 3; ++a) mesh.velocity[3 * i + a] = w4[4 * i + a];
   }
   mesh.triangles = tris.read<uint32_t>(uint64_t(nt) * 3);
-  stats_.download_ms = ms_since(t3);
+  stats_.download_ms = ms_since(t4);
   return mesh;
 }
 

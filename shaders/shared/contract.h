@@ -203,6 +203,11 @@ VKSPH_CONST B_SURFACE_VERTICES = 17;          // vec4 per vertex
 VKSPH_CONST B_SURFACE_NORMALS = 18;           // vec4 per vertex
 VKSPH_CONST B_SURFACE_TRIANGLES = 19;         // uint[3] per triangle
 VKSPH_CONST B_SURFACE_VERTEX_VELOCITY = 22;   // vec4 per vertex
+// Anisotropic kernels (Yu & Turk 2013), per particle in hashed-cell (sorted) order.
+VKSPH_CONST SURFACE_ANISOTROPIC = 2u;         // SurfaceParams.flags: the field sums anisotropic kernels
+VKSPH_CONST B_SURFACE_CENTRES = 26;           // vec4 per particle: smoothed centre (eq. 6), w = kernel reach [m]
+VKSPH_CONST B_SURFACE_ANISOTROPY = 27;        // vec4[2] per particle: G (xx, yy, zz, det G), (xy, xz, yz, 0) [1/m]
+VKSPH_CONST B_SURFACE_REACH = 28;             // uint: max over particles of reach + centre shift (float bits)
 
 // Constants of one surface reconstruction, std430, float32.
 #define VKSPH_SURFACE_PARAMS_FIELDS(VEC4)                                                        \
@@ -218,7 +223,15 @@ VKSPH_CONST B_SURFACE_VERTEX_VELOCITY = 22;   // vec4 per vertex
   uint hash_size;         /* neighbour-cell table size */                                        \
   uint flags;             /* SURFACE_* bits */                                                   \
   uint hash_dim_x;        /* neighbour cells along x and y of the particles' box */              \
-  uint hash_dim_y;
+  uint hash_dim_y;                                                                               \
+  float aniso_radius;     /* Yu & Turk 2013: covariance neighbourhood r_c [m] */                 \
+  float aniso_lambda;     /* centre smoothing lambda (eq. 6) */                                  \
+  float aniso_kr;         /* largest / smallest axis at most k_r */                              \
+  float aniso_ks;         /* k_s over the full neighbourhood's variance (C in units of r_c^2) */ \
+  float aniso_kn;         /* isolated particles: Sigma = k_n I */                                \
+  float aniso_max_axis;   /* largest Sigma axis at most this (the band's bound) */               \
+  uint aniso_min_neighbours; /* N_eps: anisotropic above this many neighbours */                 \
+  float reach;            /* field gather radius [m]: max reach + centre shift */
 
 #ifdef __cplusplus
 struct SurfaceParams { VKSPH_SURFACE_PARAMS_FIELDS(Float4) };

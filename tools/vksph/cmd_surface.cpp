@@ -1,4 +1,5 @@
-// vksph surface RUN_DIR|FILE.pvd|FILE.vtu [-o OUT] [--spacing S] [--format vtp|ply|obj|stl] [...]
+// vksph surface RUN_DIR|FILE.pvd|FILE.vtu [-o OUT] [--spacing S] [--format vtp|ply|obj|stl]
+//               [--kernel isotropic|anisotropic] [...]
 // Marching-cubes surfaces of particle frames (DESIGN.md §3.1, §3.2; engine/surface).
 #include <unistd.h>
 
@@ -25,10 +26,10 @@ namespace {
 namespace fs = std::filesystem;
 
 struct SurfaceArgs {
-  std::string input, out, device;
+  std::string input, out, device, kernel = "isotropic";
   std::vector<std::string> formats;
   std::optional<double> spacing;
-  double support = 2.0, cell = 0.5, iso = 0.6;
+  double support = 2.0, cell = 0.5, iso = 0.6, centre_smoothing = 0.0;
   bool velocity = false, force = false, pass_times = false;
   int smooth = 0;
   uint64_t min_component = 0;
@@ -77,6 +78,8 @@ std::string params_json(const surface::Parameters& p, const SurfaceArgs& a, cons
   j["cell"] = p.cell;
   j["iso"] = p.iso;
   j["velocity"] = p.velocity;
+  j["kernel"] = surface::kernel_name(p.kernel);
+  if (p.kernel == surface::Kernel::anisotropic) j["centre_smoothing"] = p.anisotropy.lambda;
   j["smooth"] = a.smooth;
   j["min_component"] = a.min_component;
   std::vector<std::string> f;
@@ -114,6 +117,10 @@ Command surface_command() {
     sub->add_option("--support", a->support, "kernel support radius, in spacings (default 2)");
     sub->add_option("--cell", a->cell, "marching-cubes cell size, in spacings (default 0.5)");
     sub->add_option("--iso", a->iso, "iso value of the normalised density, 1 = bulk fluid (default 0.6)");
+    sub->add_option("--kernel", a->kernel,
+                    "isotropic (SPH density) or anisotropic (Yu & Turk 2013: flat, smooth free surfaces)");
+    sub->add_option("--centre-smoothing", a->centre_smoothing,
+                    "anisotropic: Laplacian smoothing lambda of the kernel centres, 0..1 (default 0; Yu & Turk use 0.9)");
     sub->add_flag("--velocity", a->velocity, "interpolate the particle velocity at the vertices");
     sub->add_option("--smooth", a->smooth, "Taubin smoothing iterations (default 0)");
     sub->add_option("--min-component", a->min_component,
@@ -172,6 +179,10 @@ Command surface_command() {
       p.iso = a->iso;
       p.velocity = a->velocity;
       try {
+        p.kernel = surface::kernel_from_name(a->kernel);
+        p.anisotropy.lambda = a->centre_smoothing;
+        if (p.kernel != surface::Kernel::anisotropic && a->centre_smoothing != 0.0)
+          throw std::invalid_argument("centre-smoothing needs --kernel anisotropic");
         surface::validate(p);
       } catch (const std::invalid_argument& e) {
         throw BadInput(std::string("error: --") + e.what());
@@ -326,12 +337,12 @@ Command surface_command() {
                     jobs.size() - pending, wall, fs::absolute(out_dir + "/surface.pvd").lexically_normal().c_str());
       } else {
         const auto& st = rec.stats();
-        std::printf("surface: %llu particles -> %llu vertices, %llu triangles, %llu pieces, %s, %.2f s\n"
-                    "reconstruct %.1f ms after %.0f ms compiling passes (band %.1f ms: %llu bricks, field+classify %.1f ms, emit %.1f ms, download %.1f ms)\n"
+        std::printf("surface: %llu particles (%s kernels) -> %llu vertices, %llu triangles, %llu pieces, %s, %.2f s\n"
+                    "reconstruct %.1f ms after %.0f ms compiling passes (kernel shapes %.1f ms, band %.1f ms: %llu bricks, field+classify %.1f ms, emit %.1f ms, download %.1f ms)\n"
                     "mesh: %s\n",
-                    (unsigned long long)st.particles, (unsigned long long)last.vertices,
+                    (unsigned long long)st.particles, surface::kernel_name(p.kernel), (unsigned long long)last.vertices,
                     (unsigned long long)last.triangles, (unsigned long long)last.components,
-                    last.closed() ? "closed" : "open", wall, st.total_ms, rec.pipeline_ms(), st.band_ms, (unsigned long long)st.bricks,
+                    last.closed() ? "closed" : "open", wall, st.total_ms, rec.pipeline_ms(), st.gpu_anisotropy_ms, st.band_ms, (unsigned long long)st.bricks,
                     st.gpu_field_ms, st.gpu_emit_ms, st.download_ms, single_out.c_str());
       }
       return 0;
