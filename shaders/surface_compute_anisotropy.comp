@@ -9,9 +9,7 @@
 #include "shaders/glsl/surface.glsl"
 #include "shaders/glsl/surface_anisotropic.glsl"
 
-layout(std430, binding = B_POSITION_SORTED) readonly buffer PosS { vec4 position_sorted[]; };
-layout(std430, binding = B_CELL_START) readonly buffer Start { uint cell_start[]; };
-layout(std430, binding = B_CELL_END) readonly buffer End { uint cell_end[]; };
+SURFACE_NEIGHBOUR_BUFFERS
 layout(std430, binding = B_SURFACE_CENTRES) writeonly buffer Centres { vec4 centres[]; };
 layout(std430, binding = B_SURFACE_ANISOTROPY) writeonly buffer Aniso { vec4 anisotropy[]; };
 layout(std430, binding = B_SURFACE_REACH) buffer Reach { uint reach_bits; };
@@ -44,7 +42,7 @@ void main() {
   vec3 sd = vec3(0.0);
   vec3 sdd = vec3(0.0), sdo = vec3(0.0);  // (xx, yy, zz), (xy, xz, yz)
   uint count = 0u;
-  SURFACE_RADIUS_LOOP_BEGIN(xi, rc, position_sorted, cell_start, cell_end)
+  SURFACE_BOX_LOOP_BEGIN(xi - vec3(rc), xi + vec3(rc))
     vec3 d = position_sorted[j].xyz - xi;
     float d2 = dot(d, d);
     if (d2 >= rc2) continue;
@@ -56,7 +54,7 @@ void main() {
     sd += w * d;
     sdd += w * d * d;
     sdo += w * vec3(d.x * d.y, d.x * d.z, d.y * d.z);
-  SURFACE_RADIUS_LOOP_END
+  SURFACE_BOX_LOOP_END
   vec3 mean = sd / sw;
   vec3 cd = sdd / sw - mean * mean;
   vec3 co = sdo / sw - vec3(mean.x * mean.y, mean.x * mean.z, mean.y * mean.z);

@@ -8,10 +8,8 @@
 #include "shaders/glsl/surface.glsl"
 #include "shaders/glsl/surface_anisotropic.glsl"
 
-layout(std430, binding = B_POSITION_SORTED) readonly buffer PosS { vec4 position_sorted[]; };
+SURFACE_NEIGHBOUR_BUFFERS
 layout(std430, binding = B_VELOCITY_SORTED) readonly buffer VelS { vec4 velocity_sorted[]; };
-layout(std430, binding = B_CELL_START) readonly buffer Start { uint cell_start[]; };
-layout(std430, binding = B_CELL_END) readonly buffer End { uint cell_end[]; };
 layout(std430, binding = B_SURFACE_BRICK_COORD) readonly buffer Bricks { ivec4 brick_coord[]; };
 layout(std430, binding = B_SURFACE_BRICK_NEIGHBOURS) readonly buffer Nbrs { uint brick_neighbours[]; };
 layout(std430, binding = B_SURFACE_CENTRES) readonly buffer Centres { vec4 centres[]; };
@@ -47,7 +45,7 @@ void main() {
   float wsum = 0.0;
   if ((S.flags & SURFACE_ANISOTROPIC) != 0u) {
     // grad of det(G) P(|G (x - c)|) = det(G) P'(q) G u / q, u = G (x - c) (G symmetric)
-    SURFACE_RADIUS_LOOP_BEGIN(x, S.reach, position_sorted, cell_start, cell_end)
+    SURFACE_BOX_LOOP_BEGIN(x - vec3(S.reach), x + vec3(S.reach))
       vec4 c = centres[j];
       vec3 d = x - c.xyz;
       if (dot(d, d) >= c.w * c.w) continue;
@@ -61,9 +59,13 @@ void main() {
         vsum += w * velocity_sorted[j].xyz;
         wsum += w;
       }
-    SURFACE_RADIUS_LOOP_END
+    SURFACE_BOX_LOOP_END
   } else {
-    SURFACE_NEIGHBOUR_LOOP_BEGIN(x, position_sorted, cell_start, cell_end)
+    float r2 = S.support * S.support;
+    SURFACE_BOX_LOOP_BEGIN(x - vec3(S.support), x + vec3(S.support))
+      vec3 r = x - position_sorted[j].xyz;
+      float d2 = dot(r, r);
+      if (d2 >= r2) continue;
       float d = sqrt(d2);
       if (d > 0.0) grad += (spline_dw(d) / d) * r;
       if ((S.flags & SURFACE_VELOCITY) != 0u) {
@@ -71,7 +73,7 @@ void main() {
         vsum += w * velocity_sorted[j].xyz;
         wsum += w;
       }
-    SURFACE_NEIGHBOUR_LOOP_END
+    SURFACE_BOX_LOOP_END
   }
   vec3 n = -grad;
   float len = length(n);

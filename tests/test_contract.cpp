@@ -97,7 +97,8 @@ TEST(Contract, SurfaceParamsMatchStd430) {
                                 offsetof(S, flags), offsetof(S, hash_dim_x), offsetof(S, hash_dim_y),
                                 offsetof(S, aniso_radius), offsetof(S, aniso_lambda), offsetof(S, aniso_kr),
                                 offsetof(S, aniso_ks), offsetof(S, aniso_kn), offsetof(S, aniso_max_axis),
-                                offsetof(S, aniso_min_neighbours), offsetof(S, reach)};
+                                offsetof(S, aniso_min_neighbours), offsetof(S, reach),
+                                offsetof(S, hash_cell), offsetof(S, hash_dim_z)};
   for (const char* pass : {"surface_compute_field", "surface_emit_vertices", "surface_compute_anisotropy"})
     EXPECT_EQ(spirv_member_offsets(shader_spirv(pass, false), want.size()), want) << pass;
 }

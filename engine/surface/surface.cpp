@@ -239,18 +239,21 @@ Mesh Reconstructor::run(std::span<const double> points, std::span<const double> 
     throw std::invalid_argument("surface: velocity has " + std::to_string(velocity.size() / 3) + " entries for " +
                                 std::to_string(n) + " particles");
   gpu::Context& ctx = *ctx_;
-  // neighbour cells: the particles' box of cells when it has at most max(N, 1024) cells, else a
-  // table of that size the box wraps around (glsl/surface.glsl)
+  // neighbour cells (edge = support): keyed by their index in the particles' box when it has at
+  // most max(4 N, 4096) cells (compact fluid: rows of cells are ranges of the sorted particles),
+  // else by that index modulo a table of max(N, 1024) (a splash across a big box; glsl/surface.glsl)
   const double r_m = p_.support * p_.spacing;
+  const double hash_cell = r_m;
   std::array<uint64_t, 3> hash_dims{1, 1, 1};
   if (n > 0) {
     std::array<double, 3> hi{points[0], points[1], points[2]};
     for (uint32_t i = 0; i < n; ++i)
       for (int a = 0; a < 3; ++a) hi[a] = std::max(hi[a], points[3 * i + a]);
-    for (int a = 0; a < 3; ++a) hash_dims[a] = uint64_t(std::floor((hi[a] - band_.origin[a]) / r_m)) + 3;
+    for (int a = 0; a < 3; ++a) hash_dims[a] = uint64_t(std::floor((hi[a] - band_.origin[a]) / hash_cell)) + 3;
   }
   const uint64_t box_cells = hash_dims[0] * hash_dims[1] * hash_dims[2];
-  const uint32_t hash_size = n > 0 ? uint32_t(std::min<uint64_t>(box_cells, std::max<uint32_t>(n, 1024))) : 1;
+  const bool box_keys = n > 0 && box_cells <= std::max<uint64_t>(4ull * n, 4096);
+  const uint32_t hash_size = n == 0 ? 1 : box_keys ? uint32_t(box_cells) : std::max<uint32_t>(n, 1024);
 
   // constants (brick_count follows the band)
   gpu::SurfaceParams sp{};
@@ -264,10 +267,13 @@ Mesh Reconstructor::run(std::span<const double> points, std::span<const double> 
   sp.volume = float(p_.spacing * p_.spacing * p_.spacing);
   sp.particle_count = n;
   sp.hash_size = hash_size;
-  sp.flags = (with_velocity ? gpu::SURFACE_VELOCITY : 0u) | (aniso ? gpu::SURFACE_ANISOTROPIC : 0u);
+  sp.flags = (with_velocity ? gpu::SURFACE_VELOCITY : 0u) | (aniso ? gpu::SURFACE_ANISOTROPIC : 0u) |
+             (box_keys ? gpu::SURFACE_BOX_CELLS : 0u);
   // wrapped to 32 bits like the shader's arithmetic (only the key's spread matters there)
   sp.hash_dim_x = uint32_t(hash_dims[0]);
   sp.hash_dim_y = uint32_t(hash_dims[1]);
+  sp.hash_dim_z = uint32_t(hash_dims[2]);
+  sp.hash_cell = float(hash_cell);
   const Anisotropy& an = p_.anisotropy;
   sp.aniso_radius = float(an.radius * r);
   sp.aniso_lambda = float(an.lambda);

@@ -205,6 +205,7 @@ VKSPH_CONST B_SURFACE_TRIANGLES = 19;         // uint[3] per triangle
 VKSPH_CONST B_SURFACE_VERTEX_VELOCITY = 22;   // vec4 per vertex
 // Anisotropic kernels (Yu & Turk 2013), per particle in hashed-cell (sorted) order.
 VKSPH_CONST SURFACE_ANISOTROPIC = 2u;         // SurfaceParams.flags: the field sums anisotropic kernels
+VKSPH_CONST SURFACE_BOX_CELLS = 4u;           // SurfaceParams.flags: cell keys are the box's linear index (no wrap)
 VKSPH_CONST B_SURFACE_CENTRES = 26;           // vec4 per particle: smoothed centre (eq. 6), w = kernel reach [m]
 VKSPH_CONST B_SURFACE_ANISOTROPY = 27;        // vec4[2] per particle: G (xx, yy, zz, det G), (xy, xz, yz, 0) [1/m]
 VKSPH_CONST B_SURFACE_REACH = 28;             // uint: max over particles of reach + centre shift (float bits)
@@ -231,7 +232,9 @@ VKSPH_CONST B_SURFACE_REACH = 28;             // uint: max over particles of rea
   float aniso_kn;         /* isolated particles: Sigma = k_n I */                                \
   float aniso_max_axis;   /* largest Sigma axis at most this (the band's bound) */               \
   uint aniso_min_neighbours; /* N_eps: anisotropic above this many neighbours */                 \
-  float reach;            /* field gather radius [m]: max reach + centre shift */
+  float reach;            /* field gather radius [m]: max reach + centre shift */                \
+  float hash_cell;        /* neighbour cell edge [m] */                                          \
+  uint hash_dim_z;        /* neighbour cells along z of the particles' box */
 
 #ifdef __cplusplus
 struct SurfaceParams { VKSPH_SURFACE_PARAMS_FIELDS(Float4) };
