@@ -388,8 +388,13 @@ Mesh Reconstructor::run(std::span<const double> points, std::span<const double> 
   pc.n = npts;
   if (!host_field) {
     gpu::Push pr{};
-    pr.n = npts / gpu::SURFACE_BRICK;  // rows of 8 points
-    s.dispatch(ctx.pipeline(aniso ? "surface_compute_anisotropic_field" : "surface_compute_field"), set, pr, pr.n);
+    if (aniso) {
+      pr.n = npts / gpu::SURFACE_BRICK;  // rows of 8 points
+      s.dispatch(ctx.pipeline("surface_compute_anisotropic_field"), set, pr, pr.n);
+    } else {
+      pr.n = nb * gpu::SURFACE_FIELD_TILES;  // tiles of 8 x 2 x 2 points
+      s.dispatch(ctx.pipeline("surface_compute_field"), set, pr, pr.n);
+    }
   }
   s.dispatch(ctx.pipeline("surface_classify_cells"), set, pc, npts);
   // counts -> offsets: inside each brick, then over the bricks (vertex totals, then triangle totals)

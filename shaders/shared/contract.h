@@ -188,6 +188,7 @@ namespace vksph::gpu {
 VKSPH_CONST SURFACE_BRICK = 8;
 VKSPH_CONST SURFACE_BRICK_POINTS = 512;
 VKSPH_CONST SURFACE_NO_BRICK = 0xFFFFFFFFu;   // brick_neighbours: that brick is not in the band
+VKSPH_CONST SURFACE_FIELD_TILES = 16;         // surface_compute_field: tiles of 8 x 2 x 2 points per brick
 VKSPH_CONST SURFACE_TABLE_STRIDE = 16;        // uints per case: 15 packed triangles, then the count
 VKSPH_CONST SURFACE_VELOCITY = 1u;            // SurfaceParams.flags: interpolate velocity at vertices
 VKSPH_CONST B_SURFACE_FIELD = 4;              // float per grid point (normalised density)
