@@ -1,7 +1,9 @@
 #version 450
 // Surfaces, step 4 (Lorensen & Cline 1987): the cube case of the cell whose lowest corner is each
 // point, its triangle count from the case table, and which of the point's own +x/+y/+z edges the
-// surface crosses (one welded vertex per crossed edge). Points outside the band read f = 0.
+// surface crosses (one welded vertex per crossed edge). Points outside the band read f = 0. One
+// invocation per row of 8 points along x: the inside bits of the 9 x 2 x 2 points its cells touch
+// are read once.
 #include "shaders/glsl/common.glsl"
 #include "shaders/glsl/surface.glsl"
 
@@ -12,26 +14,39 @@ layout(std430, binding = B_SURFACE_CELL_INFO) writeonly buffer Info { uint cell_
 layout(std430, binding = B_SURFACE_VERT_OFFSET) writeonly buffer VertCount { uint vert_count[]; };
 layout(std430, binding = B_SURFACE_TRI_OFFSET) writeonly buffer TriCount { uint tri_count[]; };
 
-#include "shaders/glsl/surface_bricks.glsl"
-
 void main() {
-  uint g = global_index();
-  if (g >= pc.n) return;
-  uint b = g / SURFACE_BRICK_POINTS;
-  ivec3 l = brick_local(g % SURFACE_BRICK_POINTS);
-  uint cube = 0u;
-  for (uint k = 0u; k < 8u; ++k) {
-    uint q = point_at(b, l, corner_offset(k));
-    float v = q == SURFACE_NO_BRICK ? 0.0 : field[q];
-    if (v > S.iso) cube |= 1u << k;
+  uint row = global_index();
+  if (row >= pc.n) return;
+  uint b = row / SURFACE_BRICK_ROWS;
+  uint y = row % SURFACE_BRICK, z = (row / SURFACE_BRICK) % SURFACE_BRICK;
+  // bit x (0..8) of bits[dy + 2 dz]: the point (x, y + dy, z + dz) is inside
+  uint bits[4];
+  for (uint s = 0u; s < 4u; ++s) {
+    uint qy = y + (s & 1u), qz = z + (s >> 1);
+    uint nb = (uint(qy >= SURFACE_BRICK) << 1) | (uint(qz >= SURFACE_BRICK) << 2);
+    uint local = SURFACE_BRICK * ((qy & 7u) + SURFACE_BRICK * (qz & 7u));
+    uint m = 0u;
+    uint bb = brick_neighbours[b * 8u + nb];
+    if (bb != SURFACE_NO_BRICK) {
+      uint base = bb * SURFACE_BRICK_POINTS + local;
+      for (uint k = 0u; k < SURFACE_BRICK; ++k) m |= uint(field[base + k] > S.iso) << k;
+    }
+    uint bx = brick_neighbours[b * 8u + nb + 1u];
+    if (bx != SURFACE_NO_BRICK) m |= uint(field[bx * SURFACE_BRICK_POINTS + local] > S.iso) << SURFACE_BRICK;
+    bits[s] = m;
   }
-  // edges +x, +y, +z from corner 0 end at corners 1, 2, 4
-  uint inside0 = cube & 1u;
-  uint mask = 0u;
-  if (((cube >> 1) & 1u) != inside0) mask |= 1u;
-  if (((cube >> 2) & 1u) != inside0) mask |= 2u;
-  if (((cube >> 4) & 1u) != inside0) mask |= 4u;
-  cell_info[g] = mask | (cube << 8);
-  vert_count[g] = bitCount(mask);
-  tri_count[g] = case_table[cube * SURFACE_TABLE_STRIDE + SURFACE_TABLE_STRIDE - 1u];
+  uint first = row * SURFACE_BRICK;
+  for (uint k = 0u; k < SURFACE_BRICK; ++k) {
+    uint cube = 0u;
+    for (uint c = 0u; c < 8u; ++c) cube |= ((bits[(c >> 1) & 3u] >> (k + (c & 1u))) & 1u) << c;
+    // edges +x, +y, +z from corner 0 end at corners 1, 2, 4
+    uint inside0 = cube & 1u;
+    uint mask = 0u;
+    if (((cube >> 1) & 1u) != inside0) mask |= 1u;
+    if (((cube >> 2) & 1u) != inside0) mask |= 2u;
+    if (((cube >> 4) & 1u) != inside0) mask |= 4u;
+    cell_info[first + k] = mask | (cube << 8);
+    vert_count[first + k] = bitCount(mask);
+    tri_count[first + k] = case_table[cube * SURFACE_TABLE_STRIDE + SURFACE_TABLE_STRIDE - 1u];
+  }
 }

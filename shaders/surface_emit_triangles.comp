@@ -1,7 +1,7 @@
 #version 450
 // Surfaces, step 8: the triangles of every cell from the case table; each corner is the welded
 // vertex of a cell edge, found at the edge's lower point: its vertex offset plus the number of
-// that point's crossed edges on lower axes.
+// that point's crossed edges on lower axes. One invocation per row of 8 points.
 #include "shaders/glsl/common.glsl"
 #include "shaders/glsl/surface.glsl"
 
@@ -16,29 +16,32 @@ layout(std430, binding = B_SURFACE_TRIANGLES) writeonly buffer Tris { uint trian
 #include "shaders/glsl/surface_bricks.glsl"
 
 void main() {
-  uint g = global_index();
-  if (g >= pc.n) return;
-  uint cube = cell_info[g] >> 8;
-  uint base = cube * SURFACE_TABLE_STRIDE;
-  uint count = case_table[base + SURFACE_TABLE_STRIDE - 1u];
-  if (count == 0u) return;
-  uint b = g / SURFACE_BRICK_POINTS;
-  ivec3 l = brick_local(g % SURFACE_BRICK_POINTS);
+  uint row = global_index();
+  if (row >= pc.n) return;
+  uint b = row / SURFACE_BRICK_ROWS;
   // triangle totals follow the vertex totals in the scanned brick totals
   uint nb = S.brick_count;
-  uint first = brick_totals[nb + b] - brick_totals[nb] + tri_offset[g];
-  for (uint t = 0u; t < count; ++t) {
-    uint packed = case_table[base + t];
-    for (uint k = 0u; k < 3u; ++k) {
-      uint e = (packed >> (4u * k)) & 15u;
-      int a = int(e >> 2);
-      ivec3 o = ivec3(0);
-      o[(a + 1) % 3] = int(e & 1u);
-      o[(a + 2) % 3] = int((e >> 1) & 1u);
-      uint q = point_at(b, l, o);
-      uint v = q == SURFACE_NO_BRICK ? 0u
-               : brick_totals[q / SURFACE_BRICK_POINTS] + vert_offset[q] + bitCount(cell_info[q] & ((1u << a) - 1u));
-      triangles[3u * (first + t) + k] = v;
+  uint brick_first = brick_totals[nb + b] - brick_totals[nb];
+  for (uint g = row * SURFACE_BRICK; g < (row + 1u) * SURFACE_BRICK; ++g) {
+    uint cube = cell_info[g] >> 8;
+    uint base = cube * SURFACE_TABLE_STRIDE;
+    uint count = case_table[base + SURFACE_TABLE_STRIDE - 1u];
+    if (count == 0u) continue;
+    ivec3 l = brick_local(g % SURFACE_BRICK_POINTS);
+    uint first = brick_first + tri_offset[g];
+    for (uint t = 0u; t < count; ++t) {
+      uint packed = case_table[base + t];
+      for (uint k = 0u; k < 3u; ++k) {
+        uint e = (packed >> (4u * k)) & 15u;
+        int a = int(e >> 2);
+        ivec3 o = ivec3(0);
+        o[(a + 1) % 3] = int(e & 1u);
+        o[(a + 2) % 3] = int((e >> 1) & 1u);
+        uint q = point_at(b, l, o);
+        uint v = q == SURFACE_NO_BRICK ? 0u
+                 : brick_totals[q / SURFACE_BRICK_POINTS] + vert_offset[q] + bitCount(cell_info[q] & ((1u << a) - 1u));
+        triangles[3u * (first + t) + k] = v;
+      }
     }
   }
 }

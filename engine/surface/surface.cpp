@@ -396,7 +396,9 @@ Mesh Reconstructor::run(std::span<const double> points, std::span<const double> 
       s.dispatch(ctx.pipeline("surface_compute_field"), set, pr, pr.n);
     }
   }
-  s.dispatch(ctx.pipeline("surface_classify_cells"), set, pc, npts);
+  gpu::Push prow{};
+  prow.n = nb * gpu::SURFACE_BRICK_ROWS;  // rows of 8 points
+  s.dispatch(ctx.pipeline("surface_classify_cells"), set, prow, prow.n);
   // counts -> offsets: inside each brick, then over the bricks (vertex totals, then triangle totals)
   gpu::Push pb{};
   pb.n = nb;
@@ -418,11 +420,11 @@ Mesh Reconstructor::run(std::span<const double> points, std::span<const double> 
   set.bind(gpu::B_SURFACE_VERTEX_SOURCE, source).bind(gpu::B_SURFACE_VERTICES, verts).bind(gpu::B_SURFACE_NORMALS, normals)
       .bind(gpu::B_SURFACE_VERTEX_VELOCITY, vvel).bind(gpu::B_SURFACE_TRIANGLES, tris);
   s.begin();
-  s.dispatch(ctx.pipeline("surface_list_vertices"), set, pc, npts);
+  s.dispatch(ctx.pipeline("surface_list_vertices"), set, prow, prow.n);
   gpu::Push pv{};
   pv.n = nv;
   s.dispatch(ctx.pipeline("surface_emit_vertices"), set, pv, nv);
-  s.dispatch(ctx.pipeline("surface_emit_triangles"), set, pc, npts);
+  s.dispatch(ctx.pipeline("surface_emit_triangles"), set, prow, prow.n);
   s.submit_and_wait();
   stats_.gpu_emit_ms = ms_since(t3);
   stats_.pass_ms = s.pass_ms();

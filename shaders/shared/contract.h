@@ -187,6 +187,7 @@ namespace vksph::gpu {
 // is point x + 8 (y + 8 z) of its 512. Surface passes reuse binding slots under these names.
 VKSPH_CONST SURFACE_BRICK = 8;
 VKSPH_CONST SURFACE_BRICK_POINTS = 512;
+VKSPH_CONST SURFACE_BRICK_ROWS = 64;          // rows of SURFACE_BRICK points along x per brick
 VKSPH_CONST SURFACE_NO_BRICK = 0xFFFFFFFFu;   // brick_neighbours: that brick is not in the band
 VKSPH_CONST SURFACE_FIELD_TILES = 16;         // surface_compute_field: tiles of 8 x 2 x 2 points per brick
 VKSPH_CONST SURFACE_TABLE_STRIDE = 16;        // uints per case: 15 packed triangles, then the count
