@@ -23,15 +23,15 @@ void main() {
   uint bits[4];
   for (uint s = 0u; s < 4u; ++s) {
     uint qy = y + (s & 1u), qz = z + (s >> 1);
-    uint nb = (uint(qy >= SURFACE_BRICK) << 1) | (uint(qz >= SURFACE_BRICK) << 2);
+    uint nb = 13u + 3u * uint(qy >= SURFACE_BRICK) + 9u * uint(qz >= SURFACE_BRICK);
     uint local = SURFACE_BRICK * ((qy & 7u) + SURFACE_BRICK * (qz & 7u));
     uint m = 0u;
-    uint bb = brick_neighbours[b * 8u + nb];
+    uint bb = brick_neighbours[b * 27u + nb];
     if (bb != SURFACE_NO_BRICK) {
       uint base = bb * SURFACE_BRICK_POINTS + local;
       for (uint k = 0u; k < SURFACE_BRICK; ++k) m |= uint(field[base + k] > S.iso) << k;
     }
-    uint bx = brick_neighbours[b * 8u + nb + 1u];
+    uint bx = brick_neighbours[b * 27u + nb + 1u];
     if (bx != SURFACE_NO_BRICK) m |= uint(field[bx * SURFACE_BRICK_POINTS + local] > S.iso) << SURFACE_BRICK;
     bits[s] = m;
   }

@@ -34,14 +34,16 @@ void finish_band(Band& band, std::vector<uint64_t>& keys) {
     uint64_t k = keys[i];
     band.bricks[i] = {int32_t(k & 0x1FFFFF), int32_t((k >> 21) & 0x1FFFFF), int32_t(k >> 42), 0};
   }
-  band.neighbours.assign(keys.size() * 8, gpu::SURFACE_NO_BRICK);
+  band.neighbours.assign(keys.size() * 27, gpu::SURFACE_NO_BRICK);
   for (size_t i = 0; i < keys.size(); ++i) {
     auto [x, y, z, w] = band.bricks[i];
     (void)w;
-    for (int o = 0; o < 8; ++o) {
-      uint64_t k = brick_key(x + (o & 1), y + ((o >> 1) & 1), z + ((o >> 2) & 1));
+    for (int o = 0; o < 27; ++o) {
+      int64_t nx = x + o % 3 - 1, ny = y + (o / 3) % 3 - 1, nz = z + o / 9 - 1;
+      if (nx < 0 || ny < 0 || nz < 0) continue;
+      uint64_t k = brick_key(nx, ny, nz);
       auto it = std::lower_bound(keys.begin(), keys.end(), k);
-      if (it != keys.end() && *it == k) band.neighbours[i * 8 + o] = uint32_t(it - keys.begin());
+      if (it != keys.end() && *it == k) band.neighbours[i * 27 + o] = uint32_t(it - keys.begin());
     }
   }
 }

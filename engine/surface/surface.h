@@ -61,7 +61,7 @@ struct Band {
   std::array<double, 3> origin{};
   double cell = 0.0;
   std::vector<std::array<int32_t, 4>> bricks;  // brick coordinates (x, y, z, 0)
-  std::vector<uint32_t> neighbours;            // 8 per brick: the brick at +(i & 1, i >> 1 & 1, i >> 2 & 1)
+  std::vector<uint32_t> neighbours;            // 27 per brick: the brick at (i % 3, i / 3 % 3, i / 9) - 1
   uint64_t points() const { return uint64_t(bricks.size()) * 512; }
 };
 // Band of the particles (3 doubles each) for support radius r and cell size [m].

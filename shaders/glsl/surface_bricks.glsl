@@ -1,9 +1,9 @@
 // Included after a pass declares brick_neighbours (B_SURFACE_BRICK_NEIGHBOURS): addressing the
-// point at local l + o (o in {0,1}^3) of brick b, which may lie in a neighbouring brick.
+// point at local l + o (o in {-1,0,1}^3) of brick b, which may lie in a neighbouring brick.
 uint point_at(uint b, ivec3 l, ivec3 o) {
   ivec3 q = l + o;
-  uint nb = uint(q.x >= 8) | (uint(q.y >= 8) << 1) | (uint(q.z >= 8) << 2);
-  uint bb = brick_neighbours[b * 8u + nb];
+  ivec3 side = ivec3(greaterThanEqual(q, ivec3(8))) - ivec3(lessThan(q, ivec3(0)));
+  uint bb = brick_neighbours[b * 27u + uint(13 + side.x + 3 * side.y + 9 * side.z)];
   if (bb == SURFACE_NO_BRICK) return SURFACE_NO_BRICK;
   return bb * SURFACE_BRICK_POINTS + local_index(q & 7);
 }
