@@ -1,10 +1,10 @@
 #version 450
 // Surfaces, step 3: the normalised SPH density f(p) = sum_j V W(|p - x_j|, r) at every point of
 // the band's bricks (the colour field of Zhu & Bridson 2005 with volume V = spacing^3; f ~ 1 inside
-// the fluid). One invocation per tile of 8 x 2 x 2 points (4 rows along x): the particles of the
-// tile's box grown by the support are visited once (the candidates per point fall 3-fold against
-// one row), and each adds to all 8 points of a row it reaches, without branches (the spline is
-// zero beyond the support; CPU devices run divergent branches both ways).
+// the fluid). One invocation per tile of TX x TY x TZ points: the particles of the tile's box grown
+// by the support are visited once, and each adds to all TX points of a row along x whose axis
+// passes within the support, without branches (the spline is zero beyond the support; CPU devices
+// run divergent branches both ways).
 #include "shaders/glsl/common.glsl"
 #include "shaders/glsl/surface.glsl"
 
@@ -12,38 +12,43 @@ SURFACE_NEIGHBOUR_BUFFERS
 layout(std430, binding = B_SURFACE_BRICK_COORD) readonly buffer Bricks { ivec4 brick_coord[]; };
 layout(std430, binding = B_SURFACE_FIELD) writeonly buffer Field { float field[]; };
 
+// tile edges in points (TX TY TZ = SURFACE_BRICK_POINTS / SURFACE_FIELD_TILES)
+#define TX 4u
+#define TY 4u
+#define TZ 2u
+
 void main() {
   uint tile = global_index();
   if (tile >= pc.n) return;
   uint b = tile / SURFACE_FIELD_TILES;
   uint t = tile % SURFACE_FIELD_TILES;
-  ivec3 l0 = ivec3(0, 2 * int(t % 4u), 2 * int(t / 4u));
+  const uint NX = SURFACE_BRICK / TX, NY = SURFACE_BRICK / TY;
+  ivec3 l0 = ivec3(TX * (t % NX), TY * ((t / NX) % NY), TZ * (t / (NX * NY)));
   ivec3 ip = brick_coord[b].xyz * int(SURFACE_BRICK) + l0;
   vec3 p0 = S.origin.xyz + vec3(ip) * S.cell_size;
-  vec3 p_last = p0 + vec3(float(SURFACE_BRICK - 1u), 1.0, 1.0) * S.cell_size;
-  float f[4 * SURFACE_BRICK];
-  for (uint k = 0u; k < 4u * SURFACE_BRICK; ++k) f[k] = 0.0;
+  vec3 p_last = p0 + vec3(TX - 1u, TY - 1u, TZ - 1u) * S.cell_size;
+  float f[TX * TY * TZ];
+  for (uint k = 0u; k < TX * TY * TZ; ++k) f[k] = 0.0;
   float r2 = S.support * S.support;
   float q_scale = 2.0 / S.support;
   SURFACE_BOX_LOOP_BEGIN(p0 - vec3(S.support), p_last + vec3(S.support))
-    vec3 xj = position_sorted[j].xyz;
-    vec3 d0 = p0 - xj;
-    for (uint row = 0u; row < 4u; ++row) {
-      float ry = d0.y + float(row & 1u) * S.cell_size, rz = d0.z + float(row >> 1) * S.cell_size;
+    vec3 d0 = p0 - position_sorted[j].xyz;
+    for (uint row = 0u; row < TY * TZ; ++row) {
+      float ry = d0.y + float(row % TY) * S.cell_size, rz = d0.z + float(row / TY) * S.cell_size;
       float ryz2 = ry * ry + rz * rz;
       if (ryz2 >= r2) continue;
       float rx = d0.x;
-      for (uint k = 0u; k < SURFACE_BRICK; ++k) {
+      for (uint k = 0u; k < TX; ++k) {
         float q = sqrt(rx * rx + ryz2) * q_scale;
         float t2 = max(2.0 - q, 0.0), t1 = max(1.0 - q, 0.0);
-        f[row * SURFACE_BRICK + k] += 0.25 * t2 * t2 * t2 - t1 * t1 * t1;
+        f[row * TX + k] += 0.25 * t2 * t2 * t2 - t1 * t1 * t1;
         rx += S.cell_size;
       }
     }
   SURFACE_BOX_LOOP_END
   uint base = b * SURFACE_BRICK_POINTS + local_index(l0);
-  for (uint row = 0u; row < 4u; ++row) {
-    uint first = base + (row & 1u) * SURFACE_BRICK + (row >> 1) * SURFACE_BRICK * SURFACE_BRICK;
-    for (uint k = 0u; k < SURFACE_BRICK; ++k) field[first + k] = S.volume * S.kernel_norm * f[row * SURFACE_BRICK + k];
+  for (uint row = 0u; row < TY * TZ; ++row) {
+    uint first = base + (row % TY) * SURFACE_BRICK + (row / TY) * SURFACE_BRICK * SURFACE_BRICK;
+    for (uint k = 0u; k < TX; ++k) field[first + k] = S.volume * S.kernel_norm * f[row * TX + k];
   }
 }
