@@ -29,12 +29,11 @@ void main() {
   vec3 p_last = p0 + vec3(TX - 1u, TY - 1u, TZ - 1u) * S.cell_size;
   float f[TX * TY * TZ];
   for (uint k = 0u; k < TX * TY * TZ; ++k) f[k] = 0.0;
-  float r2 = S.support * S.support;
-  float q_scale = 2.0 / S.support;
+  const float r2 = S.support * S.support, q_scale = 2.0 / S.support, cell = S.cell_size;
   SURFACE_BOX_LOOP_BEGIN(p0 - vec3(S.support), p_last + vec3(S.support))
     vec3 d0 = p0 - position_sorted[j].xyz;
     for (uint row = 0u; row < TY * TZ; ++row) {
-      float ry = d0.y + float(row % TY) * S.cell_size, rz = d0.z + float(row / TY) * S.cell_size;
+      float ry = d0.y + float(row % TY) * cell, rz = d0.z + float(row / TY) * cell;
       float ryz2 = ry * ry + rz * rz;
       if (ryz2 >= r2) continue;
       float rx = d0.x;
@@ -42,7 +41,7 @@ void main() {
         float q = sqrt(rx * rx + ryz2) * q_scale;
         float t2 = max(2.0 - q, 0.0), t1 = max(1.0 - q, 0.0);
         f[row * TX + k] += 0.25 * t2 * t2 * t2 - t1 * t1 * t1;
-        rx += S.cell_size;
+        rx += cell;
       }
     }
   SURFACE_BOX_LOOP_END

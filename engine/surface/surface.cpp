@@ -170,7 +170,7 @@ Reconstructor::Reconstructor(gpu::Context& ctx, Parameters p) : ctx_(&ctx), p_(p
   for (const char* pass : {"surface_hash_particles", "count_cells", "scan_blocks", "scan_block_sums",
                            "add_block_offsets", "scatter_cells", "sort_cells", "find_cell_ranges",
                            "surface_reorder_particles", "surface_compute_field", "surface_classify_cells",
-                           "surface_scan_bricks", "surface_list_vertices", "surface_emit_vertices",
+                           "surface_scan_bricks", "surface_list_sources", "surface_emit_vertices",
                            "surface_emit_triangles", "surface_compute_anisotropy",
                            "surface_compute_anisotropic_field"})
     ctx.pipeline(pass);
@@ -419,14 +419,17 @@ Mesh Reconstructor::run(std::span<const double> points, std::span<const double> 
   gpu::Buffer vvel(ctx, with_velocity ? uint64_t(nv) * 16 : 16, "surface_vertex_velocity");
   gpu::Buffer tris(ctx, uint64_t(nt) * 12, "surface_triangles");
   gpu::Buffer source(ctx, uint64_t(nv) * 4, "surface_vertex_source");
-  set.bind(gpu::B_SURFACE_VERTEX_SOURCE, source).bind(gpu::B_SURFACE_VERTICES, verts).bind(gpu::B_SURFACE_NORMALS, normals)
+  gpu::Buffer tri_source(ctx, std::max<uint64_t>(nt, 1) * 4, "surface_triangle_source");
+  set.bind(gpu::B_SURFACE_VERTEX_SOURCE, source).bind(gpu::B_SURFACE_TRIANGLE_SOURCE, tri_source).bind(gpu::B_SURFACE_VERTICES, verts).bind(gpu::B_SURFACE_NORMALS, normals)
       .bind(gpu::B_SURFACE_VERTEX_VELOCITY, vvel).bind(gpu::B_SURFACE_TRIANGLES, tris);
   s.begin();
-  s.dispatch(ctx.pipeline("surface_list_vertices"), set, prow, prow.n);
+  s.dispatch(ctx.pipeline("surface_list_sources"), set, prow, prow.n);
   gpu::Push pv{};
   pv.n = nv;
   s.dispatch(ctx.pipeline("surface_emit_vertices"), set, pv, nv);
-  s.dispatch(ctx.pipeline("surface_emit_triangles"), set, prow, prow.n);
+  gpu::Push pt{};
+  pt.n = nt;
+  if (nt > 0) s.dispatch(ctx.pipeline("surface_emit_triangles"), set, pt, nt);
   s.submit_and_wait();
   stats_.gpu_emit_ms = ms_since(t3);
   stats_.pass_ms = s.pass_ms();

@@ -198,6 +198,7 @@ VKSPH_CONST B_SURFACE_VERT_OFFSET = 3;        // uint per point: vertex count, t
 VKSPH_CONST B_SURFACE_TRI_OFFSET = 6;         // uint per cell: triangle count, then offset inside its brick
 VKSPH_CONST B_SURFACE_BRICK_TOTALS = 9;       // uint[2 * bricks]: vertex then triangle totals, scanned
 VKSPH_CONST B_SURFACE_VERTEX_SOURCE = 20;     // uint per vertex: 4 * point + axis of its grid edge
+VKSPH_CONST B_SURFACE_TRIANGLE_SOURCE = 23;   // uint per triangle: 16 * point + index in its cell's case
 VKSPH_CONST B_SURFACE_BRICK_COORD = 14;       // ivec4 per brick: brick coordinates
 VKSPH_CONST B_SURFACE_BRICK_NEIGHBOURS = 15;  // uint[27] per brick: brick at (i%3, i/3%3, i/9) - 1
 VKSPH_CONST B_SURFACE_TABLE = 16;             // uint[256 * SURFACE_TABLE_STRIDE]: the case table
