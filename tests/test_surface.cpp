@@ -95,12 +95,16 @@ TEST(SurfaceTable, EveryCaseHasLoopsOfCrossedEdgesAndComplementsMatchInCount) {
 
 class Surface : public GpuTest {};
 
-TEST_F(Surface, FieldMatchesBruteForceDoubleOracle) {
-  // jittered lattice, three blobs, so hashed cells collide and bricks have gaps
+class SurfaceField : public GpuTest, public ::testing::WithParamInterface<double> {};
+
+TEST_P(SurfaceField, MatchesBruteForceDoubleOracle) {
+  // jittered lattice, three blobs, so bricks have gaps; spread far apart (the parameter, m), the
+  // particles' box of cells exceeds 4 N and cells are hashed into a table of N, so they collide
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> jitter(-0.3 * kSpacing, 0.3 * kSpacing);
   std::vector<double> pts;
-  for (auto c : {std::array<double, 3>{0, 0, 0}, {0.3, 0.05, 0}, {0.1, 0.2, -0.15}})
+  const double far = GetParam();
+  for (auto c : {std::array<double, 3>{0, 0, 0}, {0.3 + far, 0.05, 0}, {0.1, 0.2 + far, -0.15 - far}})
     for (double v : lattice_ball(c, 5 * kSpacing)) pts.push_back(v + jitter(rng));
   surface::Reconstructor rec(ctx(), params());
   rec.reconstruct(pts);
@@ -126,6 +130,7 @@ TEST_F(Surface, FieldMatchesBruteForceDoubleOracle) {
   EXPECT_GT(nonzero, 1000u);
   EXPECT_LT(max_err, 2e-5) << "normalised density, float32 on the device";
 }
+INSTANTIATE_TEST_SUITE_P(BoxAndHashedCells, SurfaceField, ::testing::Values(0.0, 1.5));
 
 TEST_F(Surface, BandHoldsEveryPointWithinSupportAndNotTheEmptyBox) {
   // two droplets 2 m apart: the band must not cover the box between them

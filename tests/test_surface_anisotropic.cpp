@@ -210,6 +210,12 @@ TEST_F(SurfaceAnisotropic, KernelsAndFieldMatchBruteForceDoubleOracle) {
   cases.push_back({"777 particles", cloud(777, 2, {0.05, 0.0, 0.02}, 9 * kSpacing)});
   cases.push_back({"40 in one cell", cloud(40, 3, {0.105, 0.105, 0.105}, 1.5 * kSpacing)});
   cases.push_back({"negative coordinates", cloud(501, 4, {-1.3, -0.7, -2.1}, 8 * kSpacing)});
+  {
+    // two blobs 1.5 m apart: the box of cells exceeds 4 N, cells are hashed (and collide)
+    auto a = cloud(300, 5, {0.0, 0.0, 0.0}, 6 * kSpacing), b = cloud(300, 6, {1.5, -1.5, 1.5}, 6 * kSpacing);
+    a.insert(a.end(), b.begin(), b.end());
+    cases.push_back({"hashed cells", a});
+  }
   auto p = aniso_params();
   p.anisotropy.lambda = 0.9;  // centre smoothing on: the oracle checks the smoothed centres
   surface::Reconstructor rec(ctx(), p);
