@@ -2,7 +2,7 @@
 // Surfaces, step 6: the grid edge of every vertex (4 * point + axis) in vertex order and the cell
 // of every triangle (16 * point + its index in the cell's case) in triangle order, so the emit
 // passes run one invocation per vertex and per triangle instead of one per point (sparse work
-// diverges). One invocation per row of 8 points.
+// diverges). One invocation per row of 8 points; rows of bricks without any return at once.
 #include "shaders/glsl/common.glsl"
 #include "shaders/glsl/surface.glsl"
 
@@ -18,9 +18,12 @@ void main() {
   uint row = global_index();
   if (row >= pc.n) return;
   uint b = row / SURFACE_BRICK_ROWS;
-  uint vert_first = brick_totals[b];
-  // triangle totals follow the vertex totals in the scanned brick totals
-  uint tri_first = brick_totals[S.brick_count + b] - brick_totals[S.brick_count];
+  uint nb = S.brick_count;
+  // scanned brick totals: vertices, then triangles; pc.a and pc.b end them
+  uint vert_first = brick_totals[b], vert_end = b + 1u < nb ? brick_totals[b + 1u] : pc.a;
+  uint tri_start = brick_totals[nb + b], tri_end = b + 1u < nb ? brick_totals[nb + b + 1u] : pc.b;
+  if (vert_first == vert_end && tri_start == tri_end) return;  // a brick inside or outside
+  uint tri_first = tri_start - brick_totals[nb];
   for (uint g = row * SURFACE_BRICK; g < (row + 1u) * SURFACE_BRICK; ++g) {
     uint info = cell_info[g];
     uint mask = info & 7u;

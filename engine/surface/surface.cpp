@@ -170,7 +170,7 @@ Reconstructor::Reconstructor(gpu::Context& ctx, Parameters p) : ctx_(&ctx), p_(p
   for (const char* pass : {"surface_hash_particles", "count_cells", "scan_blocks", "scan_block_sums",
                            "add_block_offsets", "scatter_cells", "sort_cells", "find_cell_ranges",
                            "surface_reorder_particles", "surface_compute_field", "surface_classify_cells",
-                           "surface_scan_bricks", "surface_list_sources", "surface_emit_vertices",
+                           "surface_list_sources", "surface_emit_vertices",
                            "surface_emit_triangles", "surface_compute_anisotropy",
                            "surface_compute_anisotropic_field"})
     ctx.pipeline(pass);
@@ -394,17 +394,14 @@ Mesh Reconstructor::run(std::span<const double> points, std::span<const double> 
       pr.n = npts / gpu::SURFACE_BRICK;  // rows of 8 points
       s.dispatch(ctx.pipeline("surface_compute_anisotropic_field"), set, pr, pr.n);
     } else {
-      pr.n = nb * gpu::SURFACE_FIELD_TILES;  // tiles of 8 x 2 x 2 points
+      pr.n = nb * gpu::SURFACE_FIELD_TILES;  // tiles of 4 x 4 x 2 points
       s.dispatch(ctx.pipeline("surface_compute_field"), set, pr, pr.n);
     }
   }
-  gpu::Push prow{};
-  prow.n = nb * gpu::SURFACE_BRICK_ROWS;  // rows of 8 points
-  s.dispatch(ctx.pipeline("surface_classify_cells"), set, prow, prow.n);
-  // counts -> offsets: inside each brick, then over the bricks (vertex totals, then triangle totals)
+  // cases and counts -> offsets inside each brick (vertex totals, then triangle totals), then over the bricks
   gpu::Push pb{};
   pb.n = nb;
-  s.dispatch(ctx.pipeline("surface_scan_bricks"), set, pb, nb);
+  s.dispatch(ctx.pipeline("surface_classify_cells"), set, pb, nb);
   brick_scan.record(s, 2 * nb);
   s.submit_and_wait();
   const uint32_t nv = brick_totals.read<uint32_t>(1, uint64_t(nb) * 4)[0];
@@ -423,6 +420,10 @@ Mesh Reconstructor::run(std::span<const double> points, std::span<const double> 
   set.bind(gpu::B_SURFACE_VERTEX_SOURCE, source).bind(gpu::B_SURFACE_TRIANGLE_SOURCE, tri_source).bind(gpu::B_SURFACE_VERTICES, verts).bind(gpu::B_SURFACE_NORMALS, normals)
       .bind(gpu::B_SURFACE_VERTEX_VELOCITY, vvel).bind(gpu::B_SURFACE_TRIANGLES, tris);
   s.begin();
+  gpu::Push prow{};
+  prow.n = nb * gpu::SURFACE_BRICK_ROWS;  // rows of 8 points
+  prow.a = nv;
+  prow.b = nv + nt;
   s.dispatch(ctx.pipeline("surface_list_sources"), set, prow, prow.n);
   gpu::Push pv{};
   pv.n = nv;
