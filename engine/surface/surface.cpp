@@ -317,13 +317,16 @@ Mesh Reconstructor::run(std::span<const double> points, std::span<const double> 
   gpu::Push pc{};
   auto t1 = Clock::now();
   s.begin();
-  s.fill(grid.cell_start(), gpu::CELL_EMPTY);
   if (n > 0) {
-    // neighbour grid over hashed cells: key -> counting sort -> ranges -> reorder
+    // neighbour grid: key -> counting sort (its offsets are the box keys' cell ranges) -> hashed
+    // cells' ranges -> reorder
     pc.n = n;
     s.dispatch(ctx.pipeline("surface_hash_particles"), set, pc, n);
     grid.record_sort(s, set);
-    s.dispatch(ctx.pipeline("find_cell_ranges"), set, pc, n);
+    if (!box_keys) {
+      s.fill(grid.cell_start(), gpu::CELL_EMPTY);
+      s.dispatch(ctx.pipeline("find_cell_ranges"), set, pc, n);
+    }
     s.dispatch(ctx.pipeline("surface_reorder_particles"), set, pc, n);
   }
   if (aniso) {
