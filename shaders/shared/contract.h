@@ -190,7 +190,9 @@ namespace vksph::gpu {
 // is point x + 8 (y + 8 z) of its 512. Surface passes reuse binding slots under these names.
 VKSPH_CONST SURFACE_BRICK = 8;
 VKSPH_CONST SURFACE_BRICK_POINTS = 512;
+VKSPH_CONST SURFACE_BRICK_ROWS = 64;          // rows of SURFACE_BRICK points along x per brick
 VKSPH_CONST SURFACE_NO_BRICK = 0xFFFFFFFFu;   // brick_neighbours: that brick is not in the band
+VKSPH_CONST SURFACE_FIELD_TILES = 16;         // surface_compute_field: tiles of 4 x 4 x 2 points per brick
 VKSPH_CONST SURFACE_TABLE_STRIDE = 16;        // uints per case: 15 packed triangles, then the count
 VKSPH_CONST SURFACE_VELOCITY = 1u;            // SurfaceParams.flags: interpolate velocity at vertices
 VKSPH_CONST B_SURFACE_FIELD = 4;              // float per grid point (normalised density)
@@ -199,13 +201,20 @@ VKSPH_CONST B_SURFACE_VERT_OFFSET = 3;        // uint per point: vertex count, t
 VKSPH_CONST B_SURFACE_TRI_OFFSET = 6;         // uint per cell: triangle count, then offset inside its brick
 VKSPH_CONST B_SURFACE_BRICK_TOTALS = 9;       // uint[2 * bricks]: vertex then triangle totals, scanned
 VKSPH_CONST B_SURFACE_VERTEX_SOURCE = 20;     // uint per vertex: 4 * point + axis of its grid edge
+VKSPH_CONST B_SURFACE_TRIANGLE_SOURCE = 23;   // uint per triangle: 16 * point + index in its cell's case
 VKSPH_CONST B_SURFACE_BRICK_COORD = 14;       // ivec4 per brick: brick coordinates
-VKSPH_CONST B_SURFACE_BRICK_NEIGHBOURS = 15;  // uint[8] per brick: brick at +(i&1, i>>1&1, i>>2&1)
+VKSPH_CONST B_SURFACE_BRICK_NEIGHBOURS = 15;  // uint[27] per brick: brick at (i%3, i/3%3, i/9) - 1
 VKSPH_CONST B_SURFACE_TABLE = 16;             // uint[256 * SURFACE_TABLE_STRIDE]: the case table
 VKSPH_CONST B_SURFACE_VERTICES = 17;          // vec4 per vertex
 VKSPH_CONST B_SURFACE_NORMALS = 18;           // vec4 per vertex
 VKSPH_CONST B_SURFACE_TRIANGLES = 19;         // uint[3] per triangle
 VKSPH_CONST B_SURFACE_VERTEX_VELOCITY = 22;   // vec4 per vertex
+// Anisotropic kernels (Yu & Turk 2013), per particle in hashed-cell (sorted) order.
+VKSPH_CONST SURFACE_ANISOTROPIC = 2u;         // SurfaceParams.flags: the field sums anisotropic kernels
+VKSPH_CONST SURFACE_BOX_CELLS = 4u;           // SurfaceParams.flags: cell keys are the box's linear index (no wrap)
+VKSPH_CONST B_SURFACE_CENTRES = 26;           // vec4 per particle: smoothed centre (eq. 6), w = kernel reach [m]
+VKSPH_CONST B_SURFACE_ANISOTROPY = 27;        // vec4[2] per particle: G (xx, yy, zz, det G), (xy, xz, yz, 0) [1/m]
+VKSPH_CONST B_SURFACE_REACH = 28;             // uint: max over particles of reach + centre shift (float bits)
 
 // Constants of one surface reconstruction, std430, float32.
 #define VKSPH_SURFACE_PARAMS_FIELDS(VEC4)                                                        \
@@ -221,7 +230,17 @@ VKSPH_CONST B_SURFACE_VERTEX_VELOCITY = 22;   // vec4 per vertex
   uint hash_size;         /* neighbour-cell table size */                                        \
   uint flags;             /* SURFACE_* bits */                                                   \
   uint hash_dim_x;        /* neighbour cells along x and y of the particles' box */              \
-  uint hash_dim_y;
+  uint hash_dim_y;                                                                               \
+  float aniso_radius;     /* Yu & Turk 2013: covariance neighbourhood r_c [m] */                 \
+  float aniso_lambda;     /* centre smoothing lambda (eq. 6) */                                  \
+  float aniso_kr;         /* largest / smallest axis at most k_r */                              \
+  float aniso_ks;         /* k_s over the full neighbourhood's variance (C in units of r_c^2) */ \
+  float aniso_kn;         /* isolated particles: Sigma = k_n I */                                \
+  float aniso_max_axis;   /* largest Sigma axis at most this (the band's bound) */               \
+  uint aniso_min_neighbours; /* N_eps: anisotropic above this many neighbours */                 \
+  float reach;            /* field gather radius [m]: max reach + centre shift */                \
+  float hash_cell;        /* neighbour cell edge [m] */                                          \
+  uint hash_dim_z;        /* neighbour cells along z of the particles' box */
 
 #ifdef __cplusplus
 struct SurfaceParams { VKSPH_SURFACE_PARAMS_FIELDS(Float4) };
