@@ -82,7 +82,7 @@ double spacing_for_particles(const Scene& s, uint64_t target) {
 
 bool is_grid_pass(const std::string& p) {
   static const char* names[] = {"hash_particles", "bitonic_sort",    "count_cells",      "scan_blocks",
-                                "scan_block_sums", "add_block_offsets", "scatter_cells", "sort_cells",
+                                "scan_block_sums", "add_block_offsets", "scatter_cells", "rank_cells",
                                 "find_cell_ranges", "reorder_particles"};
   for (const char* n : names)
     if (p == n) return true;

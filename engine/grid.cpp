@@ -66,7 +66,7 @@ void NeighbourGrid::record_hash(gpu::Stream& s, const gpu::Bindings& set, const 
 
 void NeighbourGrid::record_sort(gpu::Stream& s, const gpu::Bindings& set) const {
   if (sort_ == GridSort::counting) {
-    // histogram (atomics) -> exclusive scan -> scatter -> order inside each cell by index
+    // histogram (atomics) -> exclusive scan -> scatter -> rank inside each cell by index -> scatter
     gpu::Push p{};
     p.n = count_;
     p.a = cell_count_;
@@ -74,7 +74,8 @@ void NeighbourGrid::record_sort(gpu::Stream& s, const gpu::Bindings& set) const 
     s.dispatch(ctx_->pipeline("count_cells"), set, p, count_);
     scan_->record(s, cell_count_ + 1);
     s.dispatch(ctx_->pipeline("scatter_cells"), set, p, count_);
-    s.dispatch(ctx_->pipeline("sort_cells"), set, p, uint64_t(cell_count_) + 1);
+    s.dispatch(ctx_->pipeline("rank_cells"), set, p, count_);
+    s.dispatch(ctx_->pipeline("scatter_cells"), set, p, count_);
     return;
   }
   // Bitonic network over the padded pairs: log2(n) (log2(n) + 1) / 2 stages, up to

@@ -38,7 +38,7 @@ std::vector<std::string> grid_passes(uint32_t n, GridSort sort) {
   std::vector<std::string> v{"hash_particles"};
   if (sort == GridSort::counting) {
     v.insert(v.end(), {"count_cells", "scan_blocks", "scan_block_sums", "add_block_offsets", "scatter_cells",
-                       "sort_cells"});
+                       "rank_cells", "scatter_cells"});
   } else {
     uint32_t p = next_pow2(std::max<uint32_t>(n, 1)), stages = 0;
     for (uint32_t k = 2; k <= p; k <<= 1)

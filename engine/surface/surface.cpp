@@ -168,7 +168,7 @@ Reconstructor::Reconstructor(gpu::Context& ctx, Parameters p) : ctx_(&ctx), p_(p
   // compile every pass now, so reconstruct() times only the work
   auto t0 = Clock::now();
   for (const char* pass : {"surface_hash_particles", "count_cells", "scan_blocks", "scan_block_sums",
-                           "add_block_offsets", "scatter_cells", "sort_cells", "find_cell_ranges",
+                           "add_block_offsets", "scatter_cells", "rank_cells", "find_cell_ranges",
                            "surface_reorder_particles", "surface_compute_field", "surface_classify_cells",
                            "surface_list_sources", "surface_emit_vertices",
                            "surface_emit_triangles", "surface_compute_anisotropy",
