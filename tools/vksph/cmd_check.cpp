@@ -76,7 +76,7 @@ Command check_command() {
       for (const auto& x : p.step_passes) std::printf(" %s", x.c_str());
       std::printf("\nbuffers:\n");
       for (const auto& b : p.buffers)
-        std::printf("  %-18s %12s%s\n", b.name.c_str(), mib(b.bytes).c_str(),
+        std::printf("  %-22s %12s%s\n", b.name.c_str(), mib(b.bytes).c_str(),
                     b.per_particle && p.fluid ? (" (" + std::to_string(b.bytes / p.fluid) + " B/particle)").c_str() : "");
       std::printf("device memory %s in all, %.1f B per fluid particle\n", mib(p.total_bytes()).c_str(),
                   p.fluid_bytes_per_particle());
