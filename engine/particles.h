@@ -21,8 +21,9 @@ ParticleSet make_fluid(const Model& m);
 ParticleSet make_boundary(const Model& m);
 // What fluid at rest puts around each wall particle (compute_wall_pressure), over the rest lattice
 // x_l = min + (i + 1/2) dx of the whole domain (outside obstacles, periodic images included):
-// phi = sum_l (m / rho0) W(x_b - x_l), the share of the kernel it fills, and head = rho0 g . (x_b - xbar), xbar = sum_l W x_l / sum_l W, the hydrostatic pressure
-// from the centre of that fluid down to the wall particle [Pa].
+// phi = sum_l (m / rho0) W(x_b - x_l), the share of the kernel it fills, and
+// head = rho0 g . (x_b - xbar), xbar = sum_l W x_l / sum_l W, the hydrostatic pressure from the
+// centre of that fluid down to the wall particle [Pa].
 // A wall particle with phi < kWallMinRestShare gets phi = head = 0 and no pressure of its own: where
 // only the kernel's tail reaches the fluid, rho_b = sum / phi would turn round-off into pressure (a
 // flat wall's first layer has phi 0.12-0.16 at support 2, its second 0.016-0.028 at support 3).

@@ -52,6 +52,10 @@ std::vector<std::string> grid_passes(uint32_t n, GridSort sort) {
 
 }  // namespace
 
+bool has_wall_pressure_pass(const Model& m, uint32_t boundary_count) {
+  return boundary_count > 0 && m.scene.simulation.solver == Solver::wcsph;
+}
+
 Plan make_plan(const Model& m, uint32_t nf, uint32_t nb, uint32_t wg) {
   Plan p;
   p.fluid = nf;
@@ -84,7 +88,7 @@ Plan make_plan(const Model& m, uint32_t nf, uint32_t nb, uint32_t wg) {
     per("pressure_accel", 4 * r);
     fixed("pcisph_state", sizeof(gpu::PcisphState));
   }
-  const bool wall_pressure = nb > 0 && !pcisph;
+  const bool wall_pressure = has_wall_pressure_pass(m, nb);
   if (nb > 0) {
     if (wall_pressure) {
       fixed("boundary_rest_fluid", 2 * r * nb);
@@ -99,9 +103,8 @@ Plan make_plan(const Model& m, uint32_t nf, uint32_t nb, uint32_t wg) {
     for (auto& s : p.setup_passes) s = "boundary " + s;
   }
   for (const auto& s : grid_passes(nf, sort)) p.setup_passes.push_back(s);
-  const std::vector<std::string> dynamics = wall_pressure
-      ? std::vector<std::string>{"compute_wall_pressure", "compute_density", "compute_forces", "reduce_stats", "finish_stats"}
-      : std::vector<std::string>{"compute_density", "compute_forces", "reduce_stats", "finish_stats"};
+  std::vector<std::string> dynamics{"compute_density", "compute_forces", "reduce_stats", "finish_stats"};
+  if (wall_pressure) dynamics.insert(dynamics.begin(), "compute_wall_pressure");
   p.setup_passes.insert(p.setup_passes.end(), dynamics.begin(), dynamics.end());
   if (pcisph)
     p.step_passes.push_back("pcisph loop x" + std::to_string(m.scene.pcisph.min_iterations) + ".." +
@@ -199,7 +202,7 @@ Simulation::Simulation(gpu::Context& ctx, const Model& model, bool timing, const
     pressure_accel_ = std::make_unique<Buffer>(ctx, uint64_t(nf) * r4, "pressure_accel");
     solver_state_ = std::make_unique<Buffer>(ctx, sizeof(gpu::PcisphState), "pcisph_state");
   }
-  wall_pressure_pass_ = boundary_count_ > 0 && !pcisph_;
+  wall_pressure_pass_ = has_wall_pressure_pass(model_, boundary_count_);
   if (wall_pressure_pass_) {
     boundary_rest_fluid_ = boundary_rest_fluid(model_, boundary_positions_);
     boundary_rest_fluid_buf_ = std::make_unique<Buffer>(ctx, uint64_t(boundary_count_) * 2 * real_bytes_, "boundary_rest_fluid");
@@ -320,19 +323,28 @@ void Simulation::upload_params() {
 
 namespace {
 
-// Packs (x, y, z, w) as real4 of the run's precision.
-std::vector<uint8_t> pack4(const std::vector<Vec3>& v, const std::vector<double>& w, bool fp64) {
-  std::vector<uint8_t> out(v.size() * (fp64 ? 32 : 16));
+// Packs reals as the run's precision (float64 or float32) for an upload.
+std::vector<uint8_t> pack_reals(const std::vector<double>& v, bool fp64) {
+  std::vector<uint8_t> out(v.size() * (fp64 ? 8 : 4));
   for (size_t i = 0; i < v.size(); ++i) {
-    double q[4] = {v[i][0], v[i][1], v[i][2], w.empty() ? 0.0 : w[i]};
     if (fp64) {
-      std::memcpy(&out[i * 32], q, 32);
+      std::memcpy(&out[i * 8], &v[i], 8);
     } else {
-      float f[4] = {float(q[0]), float(q[1]), float(q[2]), float(q[3])};
-      std::memcpy(&out[i * 16], f, 16);
+      float f = float(v[i]);
+      std::memcpy(&out[i * 4], &f, 4);
     }
   }
   return out;
+}
+
+// Packs (x, y, z, w) as real4 of the run's precision.
+std::vector<uint8_t> pack4(const std::vector<Vec3>& v, const std::vector<double>& w, bool fp64) {
+  std::vector<double> q(4 * v.size());
+  for (size_t i = 0; i < v.size(); ++i) {
+    for (int c = 0; c < 3; ++c) q[4 * i + c] = v[i][c];
+    q[4 * i + 3] = w.empty() ? 0.0 : w[i];
+  }
+  return pack_reals(q, fp64);
 }
 
 }  // namespace
@@ -372,16 +384,9 @@ void Simulation::set_state(const std::vector<Vec3>& position, const std::vector<
         start[2 * k] = model_.scene.fluid.rest_density, start[2 * k + 1] = 0.0;  // (rho_b, p_b / rho_b^2)
         if (w.phi > 0) pressured.push_back(k);
       }
-      auto upload_reals = [&](Buffer& b, const std::vector<double>& v) {
-        if (cfg_.fp64) {
-          b.upload(v.data(), v.size() * 8);
-        } else {
-          std::vector<float> f(v.begin(), v.end());
-          b.upload(f.data(), f.size() * 4);
-        }
-      };
-      upload_reals(*boundary_rest_fluid_buf_, rest);
-      upload_reals(*boundary_pressure_, start);
+      auto rest_bytes = pack_reals(rest, cfg_.fp64), start_bytes = pack_reals(start, cfg_.fp64);
+      boundary_rest_fluid_buf_->upload(rest_bytes.data(), rest_bytes.size());
+      boundary_pressure_->upload(start_bytes.data(), start_bytes.size());
       if (!pressured.empty()) boundary_pressured_->upload(pressured.data(), pressured.size() * 4);
       stream_->begin();
     }

@@ -31,6 +31,8 @@ struct Plan {
 
 // Builds the plan of a scene without touching the device (vksph check, memory refusal).
 Plan make_plan(const Model& m, uint32_t fluid, uint32_t boundary, uint32_t workgroup_size);
+// The wall's own pressure field (compute_wall_pressure): WCSPH with wall particles only.
+bool has_wall_pressure_pass(const Model& m, uint32_t boundary_count);
 
 struct StepStats {
   double max_speed = 0, max_accel = 0;

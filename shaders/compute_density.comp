@@ -32,18 +32,15 @@ void main() {
   NEIGHBOUR_LOOP_BEGIN(xi.xyz, position, cell_start, cell_end)
     rho += P.mass * kernel_w(sqrt(r2));
   NEIGHBOUR_LOOP_END
-  if (BOUNDARY == BOUNDARY_PARTICLES && P.boundary_count > 0u && SOLVER == SOLVER_WCSPH) {
+  if (BOUNDARY == BOUNDARY_PARTICLES && P.boundary_count > 0u) {
+    // WCSPH: sum_b clamp(rho_b) W, then V_b times it; PCISPH: sum_b W, then rho0 V_b times it
+    const bool own = SOLVER == SOLVER_WCSPH;
     precise real rho_w = 0.0;
     NEIGHBOUR_LOOP_BEGIN(xi.xyz, boundary_position, boundary_cell_start, boundary_cell_end)
-      rho_w += clamp(boundary_pressure[j].x, P.rest_density, 1.01 * P.rest_density) * kernel_w(sqrt(r2));
+      real w = kernel_w(sqrt(r2));
+      rho_w += own ? clamp(boundary_pressure[j].x, P.rest_density, 1.01 * P.rest_density) * w : w;
     NEIGHBOUR_LOOP_END
-    rho += P.boundary_volume * rho_w;
-  } else if (BOUNDARY == BOUNDARY_PARTICLES && P.boundary_count > 0u) {
-    precise real rho_b = 0.0;
-    NEIGHBOUR_LOOP_BEGIN(xi.xyz, boundary_position, boundary_cell_start, boundary_cell_end)
-      rho_b += kernel_w(sqrt(r2));
-    NEIGHBOUR_LOOP_END
-    rho += P.rest_density * P.boundary_volume * rho_b;
+    rho += (own ? 1.0 : P.rest_density) * P.boundary_volume * rho_w;
   }
   real p = pressure_of(rho);
   if (!finite(rho) || !finite(p)) {

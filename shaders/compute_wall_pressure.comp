@@ -4,7 +4,7 @@
 // fluid's rest lattice (rho_b = rho0 beside fluid at rest, rho(depth) beside a compressed column),
 // and p_b = max(EOS(rho_b) + head_b, 0), head_b = rho0 g . (x_b - xbar_b) the hydrostatic head from
 // the kernel-weighted centre xbar_b of that rest fluid down to the wall particle. Walls push, never
-// pull. Writes p_b / rho_b^2.
+// pull. Writes (rho_b, p_b / rho_b^2): compute_density reads rho_b, compute_forces p_b / rho_b^2.
 // p_b is a function of rho_b alone, so the wall is a set of particles with mass psi_b phi_b and
 // internal energy e_b(rho_b), de_b/drho = p_b / rho^2, in the SPH Lagrangian (Monaghan 2005, sec. 3.2;
 // Akinci et al. 2012: psi_b = rho0 V_b). Its gradient is the pair force of compute_forces,

@@ -11,6 +11,6 @@ void main() {
   uint i = global_index();
   if (i >= pc.n) return;
   uint key = cell_key[i];
-  uint bin = key == KEY_OUTSIDE ? pc.a : key;
+  uint bin = counting_bin(key);
   cell_rank[i] = atomicAdd(cell_count[bin], 1u);
 }

@@ -15,7 +15,7 @@ void main() {
   uint i = global_index();
   if (i >= pc.n) return;
   uint key = cell_key[i];
-  uint bin = key == KEY_OUTSIDE ? pc.a : key;
+  uint bin = counting_bin(key);
   uint begin = cell_offset[bin];
   uint end = bin < pc.a ? cell_offset[bin + 1u] : pc.n;
   uint rank = 0u;

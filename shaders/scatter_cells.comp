@@ -12,6 +12,6 @@ void main() {
   uint i = global_index();
   if (i >= pc.n) return;
   uint key = cell_key[i];
-  uint bin = key == KEY_OUTSIDE ? pc.a : key;
+  uint bin = counting_bin(key);
   pairs[cell_offset[bin] + cell_rank[i]] = uvec2(key, i);
 }

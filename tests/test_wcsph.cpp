@@ -82,8 +82,7 @@ Oracle oracle(const Model& m, const std::vector<Vec3>& x, const std::vector<Vec3
     // walls: fluid at the wall's own density, within [rho0, 1.01 rho0]
     for (size_t b = 0; b < xb.size(); ++b)
       o.rho[i] += m.boundary_volume * std::clamp(wall_rho[b], rho0, 1.01 * rho0) * kernel_w(k, kc, dist(x[i], xb[b], &r));
-    double pr = s.fluid.eos == Eos::tait ? m.eos_stiffness * (std::pow(o.rho[i] / rho0, 7) - 1)
-                                         : m.eos_stiffness * (o.rho[i] - rho0);
+    double pr = eos(o.rho[i]);
     o.p[i] = m.clamp_pressure ? std::max(pr, 0.0) : pr;
   }
   auto grad = [&](const Vec3& rr, double len) {

@@ -24,3 +24,7 @@ uint global_index() {
   return gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x;
 }
 uint group_index() { return gl_WorkGroupID.x + gl_WorkGroupID.y * gl_NumWorkGroups.x; }
+
+// Counting sort of the grid: the bin of a cell key (pc.a = cell count; particles outside the grid
+// go to the extra last bin).
+uint counting_bin(uint key) { return key == KEY_OUTSIDE ? pc.a : key; }
