@@ -81,6 +81,23 @@ def fit_order(xs, ys):
     return slope, math.exp(my - slope * mx)
 
 
+def save_log_log(fig, ax, xlabel, title, path):
+    """Log-log axes with plain tick labels, error in % on y, a grid and a legend when labelled; saves."""
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    plain_ticks(ax)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("error [%]")
+    ax.set_title(title)
+    ax.grid(True, which="both", alpha=0.3)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("csv")
@@ -135,20 +152,8 @@ def main():
             for r in rs:
                 ax.annotate(r.get("spacing_label", ""), (float(r["wall_s"]), 100 * float(r["error"])), fontsize=6,
                             xytext=(3, -8), textcoords="offset points", alpha=0.7)
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    plain_ticks(ax)
-    ax.set_xlabel("wall time [s]")
-    ax.set_ylabel("error [%]")
-    ax.set_title(f"{title}: error against wall time")
-    ax.grid(True, which="both", alpha=0.3)
-    if ax.get_legend_handles_labels()[0]:
-        ax.legend(fontsize=7)
-    fig.tight_layout()
-    p = os.path.join(out, "error_vs_wall_time.png")
-    fig.savefig(p, dpi=120)
-    plt.close(fig)
-    written.append(p)
+    written.append(save_log_log(fig, ax, "wall time [s]", f"{title}: error against wall time",
+                                os.path.join(out, "error_vs_wall_time.png")))
 
     # Error against spacing with the fitted order (error ~ C dx^p) per series.
     if "fluid.spacing" in axes:
@@ -168,20 +173,8 @@ def main():
             if fit:
                 xf = [min(xs), max(xs)]
                 ax.plot(xf, [100 * fit[1] * x ** fit[0] for x in xf], "--", lw=1, color=pts.get_color())
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        plain_ticks(ax)
-        ax.set_xlabel("particle spacing [m]")
-        ax.set_ylabel("error [%]")
-        ax.set_title(f"{title}: error against spacing")
-        ax.grid(True, which="both", alpha=0.3)
-        if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize=7)
-        fig.tight_layout()
-        p = os.path.join(out, "error_vs_spacing.png")
-        fig.savefig(p, dpi=120)
-        plt.close(fig)
-        written.append(p)
+        written.append(save_log_log(fig, ax, "particle spacing [m]", f"{title}: error against spacing",
+                                    os.path.join(out, "error_vs_spacing.png")))
 
     for p in written:
         print(f"plot_study: wrote {p}", file=sys.stderr)
