@@ -106,6 +106,7 @@ def main():
     ap.add_argument("--peers", default=None)
     a = ap.parse_args()
     out = a.out or os.path.dirname(os.path.abspath(a.csv))
+    os.makedirs(out, exist_ok=True)
     axes, rows = read_study(a.csv)
     ok = [r for r in rows if r["status"] == "ok" and number(r["error"]) and number(r["wall_s"])]
     series_keys = [k for k in SERIES_KEYS if k in axes]
