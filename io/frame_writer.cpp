@@ -10,11 +10,13 @@ namespace vksph::io {
 
 namespace fs = std::filesystem;
 
-std::string frame_file_name(uint64_t index) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "particles/frame_%06llu.vtu", static_cast<unsigned long long>(index));
+std::string frame_stem(uint64_t index) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "frame_%06llu", static_cast<unsigned long long>(index));
   return buf;
 }
+
+std::string frame_file_name(uint64_t index) { return "particles/" + frame_stem(index) + ".vtu"; }
 
 namespace {
 

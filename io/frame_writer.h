@@ -18,6 +18,8 @@ namespace vksph::io {
 
 // Relative file name of frame k inside a run directory: "particles/frame_000042.vtu".
 std::string frame_file_name(uint64_t index);
+// "frame_NNNNNN": the name of frame `index` without folder or extension (surfaces use it too).
+std::string frame_stem(uint64_t index);
 
 // Writes frames on its own thread through a bounded queue. push() blocks while `capacity` frames
 // are queued or being written (back-pressure; nothing is ever dropped). For each frame, in order:

@@ -14,6 +14,7 @@
 #include "engine/gpu/context.h"
 #include "engine/surface/surface.h"
 #include "io/atomic_file.h"
+#include "io/frame_writer.h"
 #include "io/mesh.h"
 #include "io/pvd.h"
 #include "io/run_dir.h"
@@ -93,12 +94,6 @@ uint64_t index_of(const std::string& file, uint64_t fallback) {
   static const std::regex re("frame_([0-9]+)\\.vtu$");
   std::smatch m;
   return std::regex_search(file, m, re) ? std::stoull(m[1].str()) : fallback;
-}
-
-char frame_name[32];
-const char* frame_stem(uint64_t index) {
-  std::snprintf(frame_name, sizeof frame_name, "frame_%06llu", (unsigned long long)index);
-  return frame_name;
 }
 
 }  // namespace
@@ -253,7 +248,7 @@ Command surface_command() {
         for (size_t i = 0; i < jobs.size(); ++i) {
           bool all = true;
           for (auto f : formats)
-            all = all && fs::is_regular_file(out_dir + "/surface/" + frame_stem(jobs[i].index) + "." + io::mesh_extension(f), ec);
+            all = all && fs::is_regular_file(out_dir + "/surface/" + io::frame_stem(jobs[i].index) + "." + io::mesh_extension(f), ec);
           done[i] = all;
         }
     }
@@ -301,7 +296,7 @@ Command surface_command() {
       }
       for (size_t i = 0; i < jobs.size(); ++i) {
         if (done[i]) {
-          if (series) out_pvd->add(jobs[i].time, std::string("surface/") + frame_stem(jobs[i].index) + ".vtp");
+          if (series) out_pvd->add(jobs[i].time, "surface/" + io::frame_stem(jobs[i].index) + ".vtp");
           continue;
         }
         io::Frame f = io::read_vtu(jobs[i].vtu);
@@ -312,9 +307,9 @@ Command surface_command() {
         if (a->smooth > 0) surface::taubin_smooth(m, a->smooth);
         if (series) {
           for (auto fmt : formats)
-            io::write_mesh(out_dir + "/surface/" + frame_stem(jobs[i].index) + "." + io::mesh_extension(fmt), m, fmt,
+            io::write_mesh(out_dir + "/surface/" + io::frame_stem(jobs[i].index) + "." + io::mesh_extension(fmt), m, fmt,
                            jobs[i].time);
-          out_pvd->add(jobs[i].time, std::string("surface/") + frame_stem(jobs[i].index) + ".vtp");
+          out_pvd->add(jobs[i].time, "surface/" + io::frame_stem(jobs[i].index) + ".vtp");
         } else {
           io::write_mesh(single_out, m, formats[0], jobs[i].time);
         }
