@@ -17,7 +17,9 @@ std::vector<FieldRow> shared_fields() {
   return {
       // compute_forces: gravity + pressure (if the solver leaves it there) + viscosity + surface tension
       {.name = "acceleration", .elem = Elem::real4, .binding = gpu::B_ACCELERATION, .exported = Export::requested},
-      {.name = "density", .elem = Elem::real, .binding = gpu::B_DENSITY, .exported = Export::always},
+      // with fluid.density = "continuity" it is evolved, not summed from positions
+      {.name = "density", .elem = Elem::real, .binding = gpu::B_DENSITY, .exported = Export::always,
+       .checkpointed = [](const FieldScope& s) { return s.model.scene.fluid.density == DensityMode::continuity; }},
       {.name = "pressure", .elem = Elem::real, .binding = gpu::B_PRESSURE, .exported = Export::always},
       // count_neighbours writes it before a frame that asks for "neighbours"
       {.name = "neighbour_count", .elem = Elem::u32, .binding = gpu::B_NEIGHBOUR_COUNT,
@@ -31,15 +33,21 @@ std::vector<FieldRow> shared_fields() {
 FieldStore::FieldStore(gpu::Context& ctx, const Model& m, std::vector<FieldRow> rows, uint32_t fluid,
                        uint32_t boundary) {
   const uint64_t real = m.scene.simulation.precision == Precision::float64 ? 8 : 4;
+  real_bytes_ = real;
   for (auto& r : rows) {
     if (r.exists && !r.exists({m, fluid, boundary})) continue;
-    const uint64_t element = r.elem == Elem::u32 ? 4 : real * components_of(r.elem);
+    if (r.checkpointed && r.checkpointed({m, fluid, boundary})) checkpointed_.push_back(r.name);
+    const uint64_t element = element_bytes(r);
     uint64_t bytes = r.per == Per::fluid ? element * fluid : r.per == Per::boundary ? element * boundary : r.fixed_bytes;
     auto sizing = r.per == Per::fluid ? gpu::Sizing::per_particle : gpu::Sizing::fixed;
     if (!buffers_.try_emplace(r.name, ctx, bytes, r.name, sizing).second)
       throw std::logic_error(std::string("field table: two rows named ") + r.name);
     rows_.push_back(r);
   }
+}
+
+uint64_t FieldStore::element_bytes(const FieldRow& r) const {
+  return r.elem == Elem::u32 ? 4 : real_bytes_ * components_of(r.elem);
 }
 
 const FieldRow* FieldStore::row(std::string_view name) const {

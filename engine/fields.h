@@ -35,6 +35,9 @@ struct FieldRow {
   Export exported = Export::never;
   uint64_t fixed_bytes = 0;   // Per::fixed: the block's size
   bool (*exists)(const FieldScope&) = nullptr;  // nullptr: always
+  // Evolved state that positions and velocities do not determine (continuity density, DFSPH's warm
+  // start): a checkpoint keeps it and a resume puts it back (nullptr: never, it is recomputed).
+  bool (*checkpointed)(const FieldScope&) = nullptr;
 };
 
 // The shared rows (engine/fields.cpp); solvers add theirs (Solver::fields).
@@ -53,9 +56,15 @@ class FieldStore {
   // The existing rows, in table order.
   const std::vector<FieldRow>& rows() const { return rows_; }
   const FieldRow* row(std::string_view name) const;
+  // The rows a checkpoint keeps for this run (FieldRow::checkpointed), in table order.
+  const std::vector<std::string>& checkpointed() const { return checkpointed_; }
+  // Bytes of one element of a row.
+  uint64_t element_bytes(const FieldRow& r) const;
 
  private:
   std::vector<FieldRow> rows_;
+  std::vector<std::string> checkpointed_;
+  uint64_t real_bytes_ = 4;
   std::map<std::string, gpu::Buffer, std::less<>> buffers_;
 };
 

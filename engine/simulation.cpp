@@ -225,7 +225,7 @@ Simulation::~Simulation() = default;
 
 StepEnv Simulation::env() {
   return {*ctx_, stream_, model_, cfg_, fluid_set_, fields_, grid_, fluid_,
-          fluid_count_, boundary_count_, partial_count_, real_bytes_};
+          fluid_count_, boundary_count_, partial_count_, real_bytes_, resuming_};
 }
 
 void Simulation::bind_fluid(gpu::Bindings& f) const {
@@ -309,7 +309,8 @@ void Simulation::upload_params() {
 }
 
 void Simulation::set_state(const std::vector<Vec3>& position, const std::vector<Vec3>& velocity,
-                           const std::vector<uint32_t>& ids, const std::vector<uint8_t>& active) {
+                           const std::vector<uint32_t>& ids, const std::vector<uint8_t>& active,
+                           const FieldState* saved) {
   std::vector<double> w(position.size(), 1.0);
   for (size_t i = 0; i < active.size(); ++i) w[i] = active[i] ? 1.0 : 0.0;
   auto pos = pack4(position, w, cfg_.fp64);
@@ -351,7 +352,16 @@ void Simulation::set_state(const std::vector<Vec3>& position, const std::vector<
   gpu::Push p{};
   p.n = fluid_count_;
   p.flags = gpu::FLAG_EOS_PRESSURE;
+  // A resume puts the checkpointed fields back in the saved order (that of the positions above).
+  // A restored continuity density is not summed again: the setup advances it by dt = 0 (Push{}),
+  // so p = EOS(rho) and the forces are those the straight run had after that step.
+  resuming_ = saved != nullptr;
+  if (saved) {
+    for (const auto& [name, bytes] : *saved) fields_[name].upload(bytes.data(), bytes.size());
+    if (saved->count("density")) p.flags = 0;
+  }
   solver_->record_setup(env(), p);
+  resuming_ = false;
   stream_.submit_and_wait();
   read_stats();
   setup_log_ = compact_pass_log(stream_.take_log());
@@ -701,17 +711,37 @@ std::optional<ParticleProbe> Simulation::find_particle(uint32_t id) const {
   return p;
 }
 
+Simulation::FieldState Simulation::checkpointed_fields() const {
+  FieldState out;
+  for (const auto& name : fields_.checkpointed())
+    out[name] = fields_[name].read<uint8_t>(fields_.element_bytes(*fields_.row(name)) * fluid_count_);
+  return out;
+}
+
 std::vector<uint8_t> Simulation::raw_state(const std::string& which) const {
   const gpu::Buffer& b = which == "position" ? fluid_.position : which == "velocity" ? fluid_.velocity : fluid_.id;
   uint64_t bytes = which == "id" ? 4ull * fluid_count_ : uint64_t(fluid_count_) * 4 * real_bytes_;
   return b.read<uint8_t>(bytes);
 }
 
-void Simulation::restore_raw_state(const std::vector<uint8_t>& position, const std::vector<uint8_t>& velocity,
-                                   const std::vector<uint8_t>& id) {
+std::vector<std::string> Simulation::restore_raw_state(const std::vector<uint8_t>& position,
+                                                       const std::vector<uint8_t>& velocity,
+                                                       const std::vector<uint8_t>& id, const FieldState& fields) {
   uint64_t r4 = uint64_t(fluid_count_) * 4 * real_bytes_;
   if (position.size() != r4 || velocity.size() != r4 || id.size() != 4ull * fluid_count_)
     throw std::runtime_error("checkpoint does not match the scene's particle count or precision");
+  FieldState saved;
+  std::vector<std::string> missing;
+  for (const auto& name : fields_.checkpointed()) {
+    auto it = fields.find(name);
+    if (it == fields.end()) {
+      missing.push_back(name);
+      continue;
+    }
+    if (it->second.size() != fields_.element_bytes(*fields_.row(name)) * fluid_count_)
+      throw std::runtime_error("checkpoint's " + name + " does not match the scene's particle count or precision");
+    saved.insert(*it);
+  }
   // Decode to host vectors and go through set_state, which rebuilds the grid and forces.
   std::vector<Vec3> pos(fluid_count_), vel(fluid_count_);
   std::vector<uint8_t> active(fluid_count_);
@@ -732,7 +762,9 @@ void Simulation::restore_raw_state(const std::vector<uint8_t>& position, const s
     vel[i] = {u[0], u[1], u[2]};
     active[i] = q[3] != 0.0;
   }
-  set_state(pos, vel, ids, active);
+  // all or nothing: a part of the evolved state with the rest recomputed would be neither run
+  set_state(pos, vel, ids, active, missing.empty() ? &saved : nullptr);
+  return missing;
 }
 
 const std::map<std::string, double>& Simulation::pass_ms() const { return stream_.pass_ms(); }

@@ -84,9 +84,13 @@ class Simulation {
   uint32_t fluid_count() const { return fluid_count_; }
   uint32_t boundary_count() const { return boundary_count_; }
 
-  // Uploads a state (sorted or not) and computes density, pressure and forces for it (frame 0).
+  // Checkpointed per-particle arrays by field name, raw bytes in device order.
+  using FieldState = std::map<std::string, std::vector<uint8_t>>;
+  // Uploads a state (sorted or not) and computes density, pressure and forces for it (frame 0);
+  // saved: a checkpoint's checkpointed fields, in the order of `position`.
   void set_state(const std::vector<Vec3>& position, const std::vector<Vec3>& velocity,
-                 const std::vector<uint32_t>& ids, const std::vector<uint8_t>& active);
+                 const std::vector<uint32_t>& ids, const std::vector<uint8_t>& active,
+                 const FieldState* saved = nullptr);
   void initialize();  // the scene's initial particles
   // One step of size dt: the solver's step (up to the new positions), the grid, density, forces, stats.
   void step(double dt);
@@ -125,8 +129,14 @@ class Simulation {
   std::optional<ParticleProbe> find_particle(uint32_t id) const;
   // Raw state in device order, for checkpoints: positions with w (active), velocities, ids.
   std::vector<uint8_t> raw_state(const std::string& which) const;
-  void restore_raw_state(const std::vector<uint8_t>& position, const std::vector<uint8_t>& velocity,
-                         const std::vector<uint8_t>& id);
+  // The evolved arrays the field table marks checkpointed (continuity density, DFSPH's warm start),
+  // by name, in device order (that of raw_state).
+  FieldState checkpointed_fields() const;
+  // Restores a checkpoint (fields: what checkpointed_fields gave). Returns the checkpointed arrays
+  // that `fields` lacks (a checkpoint of an older vksph); then none is restored, they are recomputed
+  // as at a start, and the resumed run is not bitwise equal to a straight one.
+  std::vector<std::string> restore_raw_state(const std::vector<uint8_t>& position, const std::vector<uint8_t>& velocity,
+                                             const std::vector<uint8_t>& id, const FieldState& fields = {});
 
   // Stable ids of the neighbours of every particle (by stable id), through the GPU grid;
   // a list longer than max_per_particle ends with UINT32_MAX.
@@ -172,6 +182,7 @@ class Simulation {
   StepStats stats_;
   bool timing_ = false;
   uint64_t timed_steps_ = 0;
+  bool resuming_ = false;  // set_state from a checkpoint (StepEnv::resumed)
   bool pressure_sort_stale_ = false;  // pressure is in the order before the last re-sort (traits)
   std::vector<std::string> setup_log_, step_log_, probe_log_;
 

@@ -41,6 +41,9 @@ struct StepEnv {
   uint32_t fluid_count = 0, boundary_count = 0;
   uint32_t partial_count = 0;  // workgroups of the stats reduction
   uint32_t real_bytes = 4;
+  // set_state from a checkpoint: the fields table's checkpointed rows hold the saved state, in the
+  // order of the uploaded positions (so a setup that sorts must carry them along, as a step does)
+  bool resumed = false;
 
   void dispatch(std::string_view pass, const gpu::Push& p, uint64_t invocations) const;
   void dispatch_groups(std::string_view pass, const gpu::Push& p, uint32_t groups) const;

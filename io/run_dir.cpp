@@ -169,7 +169,10 @@ void CsvLog::write() const {
   write_file_atomic(path_, s);
 }
 
-CsvLog CsvLog::resume(const std::string& path, double keep_rows_with_t_le, std::vector<std::string> text_columns) {
+CsvLog CsvLog::resume(const std::string& path, double t, std::vector<std::string> text_columns, bool keep_row_at_t) {
+  char printed[40];
+  std::snprintf(printed, sizeof printed, "%.9g", t);
+  const double t_as_written = std::strtod(printed, nullptr);
   std::istringstream in(read_file(path));
   CsvLog log;
   log.path_ = path;
@@ -195,7 +198,7 @@ CsvLog CsvLog::resume(const std::string& path, double keep_rows_with_t_le, std::
     std::string err = log.parse(cells, &row);
     if (!err.empty()) throw std::runtime_error(path + ":" + std::to_string(lineno) + ": " + err);
     // Rows are in time order; a row cut off by a crash was never written (atomic rewrite).
-    if (row[0] <= keep_rows_with_t_le) {
+    if (row[0] < t_as_written || (keep_row_at_t && row[0] == t_as_written)) {
       log.cells_.push_back(std::move(cells));
       log.rows_.push_back(std::move(row));
     }

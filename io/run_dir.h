@@ -54,10 +54,12 @@ class CsvLog {
   // Numeric values of every row (NaN in text columns).
   const std::vector<std::vector<double>>& rows() const { return rows_; }
 
-  // Resume: reads an existing file, keeps the rows with t <= keep_rows_with_t_le, rewrites it.
-  // Throws std::runtime_error naming path when the file is missing or malformed.
-  static CsvLog resume(const std::string& path, double keep_rows_with_t_le,
-                       std::vector<std::string> text_columns = {});
+  // Resume: reads an existing file, keeps the rows before t (and the row at t when keep_row_at_t),
+  // rewrites it. t is compared as the file prints it (%.9g), so a row written at t is the row at t
+  // whichever way the printing rounded it. Throws std::runtime_error naming path when the file is
+  // missing or malformed.
+  static CsvLog resume(const std::string& path, double t, std::vector<std::string> text_columns = {},
+                       bool keep_row_at_t = true);
 
  private:
   CsvLog() = default;

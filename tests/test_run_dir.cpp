@@ -122,5 +122,24 @@ TEST(CsvLog, ResumeKeepsRowsUpToT) {
   EXPECT_THROW(CsvLog::resume(dir + "/missing.csv", 1.0), std::runtime_error);
 }
 
+// The row written at a checkpoint's time is that row however %.9g rounded its t: kept, or dropped
+// with the interrupt frame it belongs to (an interrupted run's log used to keep it when the printing
+// rounded t down: 0.0202855686 for the step that ended at 0.020285568625...).
+TEST(CsvLog, ResumeFindsTheRowAtTWhicheverWayItsPrintingRounded) {
+  const std::string dir = test::temp_dir("csvlog_resume_rounding");
+  const double down = 0.020285568625, up = 0.020285568675;  // printed ...686 (down) and ...687 (up)
+  for (double t : {down, up}) {
+    const std::string path = dir + "/log.csv";
+    {
+      CsvLog log(path, {"t", "a"});
+      log.append({0.01, 1});
+      log.append({t, 2});
+    }
+    EXPECT_EQ(CsvLog::resume(path, t).rows().size(), 2u) << t;
+    EXPECT_EQ(CsvLog::resume(path, t, {}, false).rows().size(), 1u) << t;
+    EXPECT_EQ(read_file(path), "t,a\n0.01,1\n") << t;
+  }
+}
+
 }  // namespace
 }  // namespace vksph::io

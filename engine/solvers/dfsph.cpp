@@ -23,7 +23,8 @@ class Dfsph final : public Solver {
         {.name = "dfsph_factor", .elem = Elem::real, .binding = gpu::B_DFSPH_FACTOR},
         {.name = "dfsph_kappa", .elem = Elem::real, .binding = gpu::B_DFSPH_KAPPA},
         // (constant-density, divergence-free) kappa summed over a step: the warm start of the next
-        {.name = "dfsph_kappa_sum", .elem = Elem::real2, .binding = gpu::B_DFSPH_KAPPA_SUM},
+        {.name = "dfsph_kappa_sum", .elem = Elem::real2, .binding = gpu::B_DFSPH_KAPPA_SUM,
+         .checkpointed = [](const FieldScope& s) { return s.model.scene.dfsph.warm_start; }},
         {.name = "dfsph_kappa_sum_sorted", .elem = Elem::real2, .binding = gpu::B_DFSPH_KAPPA_SUM_SORTED},
         {.name = "dfsph_state", .per = Per::fixed, .binding = gpu::B_SOLVER_STATE,
          .fixed_bytes = sizeof(gpu::LoopState)},
@@ -36,8 +37,14 @@ class Dfsph final : public Solver {
   // Frame 0: density, alpha and the non-pressure forces at the initial positions (the initial
   // velocities are the scene's: no divergence-free correction before the first step).
   void record_setup(const StepEnv& e, const gpu::Push& p) override {
-    e.stream.fill(e.fields["dfsph_kappa_sum"], 0);            // no kappa to warm-start from
+    const bool kept = e.resumed && settings_.warm_start;      // a checkpoint's warm start
+    if (!kept) e.stream.fill(e.fields["dfsph_kappa_sum"], 0); // no kappa to warm-start from
     e.build_grid();                                           // hash, sort, ranges, reorder
+    if (kept) {                                               // the saved kappa follows the sort
+      e.dispatch("dfsph_reorder_kappa", p, e.fluid_count);
+      e.stream.copy(e.fields["dfsph_kappa_sum_sorted"], e.fields["dfsph_kappa_sum"],
+                    e.fields["dfsph_kappa_sum"].size());
+    }
     e.dispatch("compute_density", p, e.fluid_count);          // rho (and p = EOS(rho) for frame 0)
     e.dispatch("dfsph_compute_factor", p, e.fluid_count);     // alpha_i
     e.dispatch("compute_forces", p, e.fluid_count);           // viscosity, tension, gravity

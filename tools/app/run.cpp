@@ -90,6 +90,8 @@ void write_checkpoint(const std::string& dir, const Scene& scene, const Simulati
   c.blobs["position"] = sim.raw_state("position");
   c.blobs["velocity"] = sim.raw_state("velocity");
   c.blobs["id"] = sim.raw_state("id");
+  // evolved arrays positions do not determine (continuity density, DFSPH's warm start)
+  for (auto& [name, bytes] : sim.checkpointed_fields()) c.blobs["field." + name] = std::move(bytes);
   if (!scene.probes.empty()) c.blobs["probes"] = sim.probe_state();
   if (!scene.domain.open.empty()) {  // what of the inactive particles left through open faces
     uint64_t n = sim.outflow();
@@ -319,7 +321,14 @@ RunResult run_simulation(const RunOptions& opt) {
   const double ck_every = scene.output.checkpoint_every;
   try {
     if (ckpt) {
-      sim->restore_raw_state(ckpt->blobs.at("position"), ckpt->blobs.at("velocity"), ckpt->blobs.at("id"));
+      Simulation::FieldState fields;
+      for (const auto& [name, bytes] : ckpt->blobs)
+        if (name.rfind("field.", 0) == 0) fields[name.substr(6)] = bytes;
+      auto missing = sim->restore_raw_state(ckpt->blobs.at("position"), ckpt->blobs.at("velocity"),
+                                            ckpt->blobs.at("id"), fields);
+      for (const auto& name : missing)
+        std::fprintf(stderr, "warning: the checkpoint has no %s (written by an older vksph): it is recomputed as at "
+                             "a start, so the resumed run is not bitwise equal to a straight one\n", name.c_str());
       if (auto it = ckpt->blobs.find("outflow"); it != ckpt->blobs.end() && it->second.size() == 8) {
         uint64_t n;
         std::memcpy(&n, it->second.data(), 8);
@@ -331,14 +340,16 @@ RunResult run_simulation(const RunOptions& opt) {
       double keep = ckpt->time;
       if (drop_interrupt_frame) keep = std::nextafter(keep, -INFINITY), --frame_index;
       writer->truncate_after(keep);
-      log = io::CsvLog::resume(dir + "/log.csv", keep, {"dt_limit"});
+      // the interrupt's row goes with its frame
+      log = io::CsvLog::resume(dir + "/log.csv", ckpt->time, {"dt_limit"}, !drop_interrupt_frame);
       // probe rows go by their own sample times: those up to the checkpoint stay
       if (!scene.probes.empty()) {
         probes = io::CsvLog::resume(dir + "/probes.csv", ckpt->time);
         auto it = ckpt->blobs.find("probes");
         sim->restore_probe_state(it == ckpt->blobs.end() ? std::vector<uint8_t>{} : it->second);
       }
-      if (!scene.bodies.empty()) bodies = io::CsvLog::resume(dir + "/bodies.csv", keep, {"name"});
+      if (!scene.bodies.empty())
+        bodies = io::CsvLog::resume(dir + "/bodies.csv", ckpt->time, {"name"}, !drop_interrupt_frame);
       info["resumed_from_step"] = ckpt->step;
     } else {
       std::vector<std::string> columns = kLogColumns;  // and the solver's own (DFSPH's divergence-free solver)
