@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <random>
 
 #include "engine/bodies.h"
@@ -228,6 +230,66 @@ void compress_hydrostatically(const Model& m, ParticleSet& ps) {
   }
 }
 
+
+// The Taylor-Green start's pressure (issue #16): p = -rho0 U^2/4 (cos 2kx + cos 2ky), k = 2 pi / L, the
+// steady balance grad p = -rho (u . grad) u of the field u = -U cos kx sin ky, v = U sin kx cos ky.
+// The summation density follows the positions, so the lattice is displaced along x and along y
+// alone: with f(s) = EOS^-1(-rho0 U^2/4 cos 2ks) / rho0 the density is f(x) f(y) rho0, the target up to
+// (rho0 U^2 / 4B)^2 (0.03 % of B, 1 % of the amplitude, at U = 1, c = 10). A lattice coordinate xi
+// goes to the x with int_0^x f = xi (the mass coordinate), f's deviation from 1 divided by G, the
+// factor by which the summation over the lattice smooths a density wave of wavenumber 2k (first order
+// in the displacement: rho_i - rho0 = -rho0 sum_j V (u_i - u_j) . grad W_ij). The continuity density
+// starts from the summation at frame 0, so it gets the same field. The velocity is the analytic one times
+// rho0 / rho, so that the mass flux rho u is the solenoidal field and the density (the pressure) stays
+// in place while the particles move through it (d rho / dt = -div(rho u) = 0); with the analytic velocity
+// itself each particle would carry its density along and the field would drift by U t in a time t (L/25:
+// 23 % of the amplitude at t = 0.02 s, 88 % at 0.1 s). Solvers that hold rho0 (PCISPH,
+// DFSPH: no compressed start) keep the plain lattice: their pressure comes from the constraint.
+class TaylorGreenLattice {
+ public:
+  TaylorGreenLattice(const Model& m, double L, double U) : L_(L) {
+    const Scene& s = m.scene;
+    const double rho0 = s.fluid.rest_density, q = 4.0 * std::numbers::pi / L, dx = m.spacing, H = m.support;
+    const int d = m.dimension;
+    // G = -(1/q) sum_j V dW/dr (x_j / r_j) sin(q x_j) over the lattice offsets within the support
+    const long reach = static_cast<long>(std::ceil(H / dx));
+    double G = 0;
+    for (long i = -reach; i <= reach; ++i)
+      for (long j = -reach; j <= reach; ++j)
+        for (long k = (d == 3 ? -reach : 0); k <= (d == 3 ? reach : 0); ++k) {
+          double x = i * dx, r = std::sqrt(double(i * i + j * j + k * k)) * dx;
+          if (r <= 0 || r >= H) continue;
+          G -= m.boundary_volume * kernel_dw(s.simulation.kernel, m.kernel, r) * x / r * std::sin(q * x) / q;
+        }
+    density_ratio_ = [q, rho0, U, B = m.eos_stiffness, tait = s.fluid.eos == Eos::tait](double x) {
+      double p = -0.25 * rho0 * U * U * std::cos(q * x);
+      return tait ? std::pow(1.0 + p / B, 1.0 / 7.0) : 1.0 + p / (B * rho0);
+    };
+    auto f = [&](double x) { return 1.0 + (density_ratio_(x) - 1.0) / G; };
+    // xi(x) = int_0^x f, tabulated (trapezoid) and scaled so that xi(L) = L (the mean density stays rho0)
+    xi_.assign(kTable + 1, 0.0);
+    for (int n = 1; n <= kTable; ++n)
+      xi_[n] = xi_[n - 1] + 0.5 * (f((n - 1) * L / kTable) + f(n * L / kTable)) * L / kTable;
+    for (double& v : xi_) v *= L / xi_.back();
+  }
+  // rho / rho0 along one axis at a distance x from the box's corner: the density is the product over x and y
+  double density_ratio(double x) const { return density_ratio_(x); }
+  // the position of lattice coordinate xi (from the box's corner; periodic in L)
+  double operator()(double xi) const {
+    double wraps = std::floor(xi / L_), t = xi - wraps * L_;
+    auto it = std::upper_bound(xi_.begin(), xi_.end(), t);
+    size_t n = std::clamp<size_t>(size_t(it - xi_.begin()), 1, kTable);
+    double a = xi_[n - 1], b = xi_[n], frac = b > a ? (t - a) / (b - a) : 0.0;
+    return (wraps + (double(n - 1) + frac) / kTable) * L_;
+  }
+
+ private:
+  static constexpr int kTable = 1 << 14;
+  double L_;
+  std::vector<double> xi_;
+  std::function<double(double)> density_ratio_;
+};
+
 }  // namespace
 
 uint64_t ShapeFill::particles() const {
@@ -327,17 +389,23 @@ ParticleSet make_fluid(const Model& m) {
   const int d = m.dimension;
   const double dx = m.spacing;
   ParticleSet out;
+  const bool compressed_start = solver_row(s.simulation.solver).traits.compressed_start;
   for (const auto& b : s.fluid.boxes) {
     double L = b.max[0] - b.min[0];
-    for_lattice(b.min, b.max, d, dx, [&](const Vec3& p) {
-      if (in_solid(m, p)) return;
-      Vec3 v = b.velocity;
+    std::optional<TaylorGreenLattice> tg;
+    if (b.taylor_green && compressed_start) tg.emplace(m, L, b.velocity_amplitude);
+    for_lattice(b.min, b.max, d, dx, [&](const Vec3& lattice_point) {
+      if (in_solid(m, lattice_point)) return;
+      Vec3 p = lattice_point, v = b.velocity;
       if (b.taylor_green) {
+        // the analytic pressure by the density (TaylorGreenLattice), then the velocity where the particle is:
         // u = -U cos(2 pi x / L) sin(2 pi y / L), v = U sin(2 pi x / L) cos(2 pi y / L)
+        if (tg) p[0] = b.min[0] + (*tg)(p[0] - b.min[0]), p[1] = b.min[1] + (*tg)(p[1] - b.min[1]);
         const double k = 2.0 * std::numbers::pi / L;
         double x = p[0] - b.min[0], y = p[1] - b.min[1];
-        v = {-b.velocity_amplitude * std::cos(k * x) * std::sin(k * y),
-             b.velocity_amplitude * std::sin(k * x) * std::cos(k * y), 0.0};
+        double flux = tg ? 1.0 / (tg->density_ratio(x) * tg->density_ratio(y)) : 1.0;  // rho0 / rho
+        v = {-flux * b.velocity_amplitude * std::cos(k * x) * std::sin(k * y),
+             flux * b.velocity_amplitude * std::sin(k * x) * std::cos(k * y), 0.0};
       }
       out.position.push_back(p);
       out.velocity.push_back(v);

@@ -147,6 +147,7 @@ struct Scene {
     double viscosity = 0.0;     // kinematic [m^2/s]
     ViscosityModel viscosity_model = ViscosityModel::laminar;
     double artificial_alpha = 0.0;
+    bool artificial_wall_friction = false;  // walls in the artificial viscosity (Akinci et al. 2012, eq. 11)
     double surface_tension = 0.0;  // [N/m]
     Eos eos = Eos::tait;
     double speed_of_sound = 0.0;   // [m/s]; 0 = derived

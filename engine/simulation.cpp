@@ -83,6 +83,9 @@ PassConfig pass_config_of(const Model& m, const SolverTraits& t) {
               {gpu::SPEC_WALL_DENSITY, t.wall_density_own ? gpu::WALL_DENSITY_OWN : gpu::WALL_DENSITY_REST},
               {gpu::SPEC_INTEGRATE_ACCELERATION, t.integrate_acceleration ? 1u : 0u}};
   if (uint32_t open = s.domain.open_mask()) cfg.spec.push_back({gpu::SPEC_OPEN_FACES, open});
+  // only when it is on, so the other scenes' pipelines are what they were
+  if (viscosity == gpu::VISCOSITY_ARTIFICIAL && m.boundary_particles && s.fluid.artificial_wall_friction)
+    cfg.spec.push_back({gpu::SPEC_WALL_FRICTION, 1u});
   return cfg;
 }
 

@@ -267,6 +267,15 @@ std::vector<Key> build_keys() {
                   {.range = kNonNegative,
                    .description = "Monaghan's α of the artificial viscosity (viscosity_model = \"artificial\"); "
                                   "typical 0.01 to 0.1"}));
+  k.push_back(key("fluid", "artificial_wall_friction", AT(s.fluid.artificial_wall_friction),
+                  {.description = "viscosity_model = \"artificial\" with wall particles: true = the walls, obstacles "
+                                  "and bodies take part in the artificial viscosity with the fluid's α, as fluid at "
+                                  "rest at ρ0 (Akinci et al. 2012, eq. 11: a_i −= ψ_b Π_ib ∇W_ib, ψ_b = ρ0 V_b), so "
+                                  "flow along a wall is slowed (a viscous layer ν = α c h / (2(d + 2)) grows from it); "
+                                  "false = walls are free-slip under artificial viscosity (the laminar and muller2003 "
+                                  "models are always no-slip). Default false: existing results unchanged and, measured, "
+                                  "the dam break's front is no closer to the experiment with it (docs/PHYSICS.md)"}));
+  k.back().omit_default = true;
   k.push_back(key("fluid", "surface_tension", AT(s.fluid.surface_tension),
                   {.unit = "N/m", .range = kNonNegative,
                    .description = "surface tension coefficient σ (water: 0.0728), applied as the cohesion term "

@@ -3,9 +3,12 @@
 // rest-fluid share summed here over the rest lattice); kernel normalisation; conservation.
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <random>
 
+#include "engine/particles.h"
 #include "engine/simulation.h"
+#include "io/scene.h"
 #include "tests/support/gpu_test.h"
 #include "tests/support/paper_kernels.h"
 
@@ -42,6 +45,7 @@ struct Oracle {
   std::vector<Vec3> a;
   std::vector<double> scale;  // sum_j |f_ij|, the force error scale
   int walls_pressed = 0;      // wall particles with p_b > 0
+  int tensile_pairs = 0;      // pairs pushed apart by Monaghan 2000's artificial pressure
 };
 
 double dist(const Vec3& x, const Vec3& y, Vec3* r) {
@@ -211,6 +215,16 @@ Oracle oracle(const Model& m, const std::vector<Vec3>& x, const std::vector<Vec3
       if (j == i || len >= H) continue;
       Vec3 g = grad(r, len);
       double c = -m.mass * (o.p[i] / (o.rho[i] * o.rho[i]) + o.p[j] / (o.rho[j] * o.rho[j]));
+      if (m.clamp_pressure) {
+        // Monaghan 2000 (sec. 4): the pair term with the unclamped pressures and the artificial pressure
+        // R_ij f^4, R_ij = 0.2 (|p_i|/rho_i^2 + |p_j|/rho_j^2) over the negative ones, f = W(r) / W(dx);
+        // its tensile part (negative pressures plus R f^4) may push but not pull, as the clamp
+        double ten = 0;
+        for (size_t q : {i, j}) ten += std::min(eos(o.rho[q]), 0.0) / (o.rho[q] * o.rho[q]);
+        double f = W(len) / W(m.spacing);
+        double tensile = ten + 0.2 * std::abs(ten) * std::pow(f, 4);
+        if (tensile > 0) c -= m.mass * tensile, ++o.tensile_pairs;
+      }
       add({c * g[0], c * g[1], c * g[2]});
       Vec3 vij{v[i][0] - v[j][0], v[i][1] - v[j][1], v[i][2] - v[j][2]};
       add(visc(r, len, vij, m.mass, o.rho[j]));
@@ -226,6 +240,13 @@ Oracle oracle(const Model& m, const std::vector<Vec3>& x, const std::vector<Vec3
       if (s.fluid.viscosity_model != ViscosityModel::artificial) {
         double beta = vksph::test::no_slip_factor(s, m.dimension, x[i], b);
         add(visc(r, len, {beta * v[i][0], beta * v[i][1], beta * v[i][2]}, psi, rho0));
+      } else if (s.fluid.artificial_wall_friction && s.fluid.artificial_alpha > 0) {
+        // Akinci et al. 2012, eq. 11, the wall at rest (v_ib = v_i) standing in for fluid at rho0:
+        // a_i -= psi_b Pi_ib grad W_ib, Pi_ib = -alpha c h min(v_ib . x_ib, 0) / ((|x_ib|^2 + 0.01 h^2) rho_bar)
+        double vx = v[i][0] * r[0] + v[i][1] * r[1] + v[i][2] * r[2];
+        double pi_ib = -s.fluid.artificial_alpha * m.speed_of_sound * h * std::min(vx, 0.0) /
+                       ((len * len + 0.01 * h * h) * 0.5 * (o.rho[i] + rho0));
+        add({-psi * pi_ib * g[0], -psi * pi_ib * g[1], -psi * pi_ib * g[2]});
       }
     }
     if (m.dimension == 2) acc[2] = 0;
@@ -240,9 +261,10 @@ Oracle oracle(const Model& m, const std::vector<Vec3>& x, const std::vector<Vec3
 class WcsphOracle : public GpuTest,
                     public ::testing::WithParamInterface<std::tuple<int, Kernel, ViscosityModel, Precision>> {};
 
-TEST_P(WcsphOracle, DensityPressureAndForcesMatchBruteForce) {
-  auto [dim, kernel, visc, prec] = GetParam();
+void check_against_oracle(int dim, Kernel kernel, ViscosityModel visc, Precision prec, bool wall_friction,
+                          double compression = 0.97) {
   Scene s = cloud_scene(dim, kernel, visc, prec);
+  s.fluid.artificial_wall_friction = wall_friction;
   Model m = make_model(s);
   // A jittered lattice compressed by 3 % (so pressures are non-zero), random velocities.
   ParticleSet ps = make_fluid(m);
@@ -250,10 +272,10 @@ TEST_P(WcsphOracle, DensityPressureAndForcesMatchBruteForce) {
   std::uniform_real_distribution<double> u(-1, 1);
   Vec3 c{0.05, 0.125, dim == 3 ? -0.125 : 0.0};
   for (auto& p : ps.position)
-    for (int a = 0; a < dim; ++a) p[a] = c[a] + 0.97 * (p[a] - c[a]) + 0.2 * s.fluid.spacing * u(rng);
+    for (int a = 0; a < dim; ++a) p[a] = c[a] + compression * (p[a] - c[a]) + 0.2 * s.fluid.spacing * u(rng);
   for (auto& v : ps.velocity)
     for (int a = 0; a < dim; ++a) v[a] = 0.5 * u(rng);
-  Simulation sim(ctx(), m, false, &ps);
+  Simulation sim(vksph::test::gpu_context(), m, false, &ps);
   sim.initialize();
   io::Frame f = sim.frame(0);
   std::vector<Vec3> xb;
@@ -276,9 +298,45 @@ TEST_P(WcsphOracle, DensityPressureAndForcesMatchBruteForce) {
   EXPECT_LT(worst_p, tol) << "pressure";
   EXPECT_LT(worst_a, 5 * tol) << "acceleration";
   double max_p = *std::max_element(o.p.begin(), o.p.end());
-  EXPECT_GT(max_p, 0) << "the compressed cloud must have pressure, or the test checks nothing";
-  EXPECT_GT(o.walls_pressed, 0) << "some wall particles must carry pressure, or the wall term is untested";
+  if (compression < 1) {
+    EXPECT_GT(max_p, 0) << "the compressed cloud must have pressure, or the test checks nothing";
+    EXPECT_GT(o.walls_pressed, 0) << "some wall particles must carry pressure, or the wall term is untested";
+  } else {
+    EXPECT_GT(o.tensile_pairs, 0) << "the expanded cloud must have close pairs in tension, or the term is untested";
+  }
 }
+
+TEST_P(WcsphOracle, DensityPressureAndForcesMatchBruteForce) {
+  auto [dim, kernel, visc, prec] = GetParam();
+  check_against_oracle(dim, kernel, visc, prec, false);
+}
+
+// fluid.artificial_wall_friction: the walls in the artificial viscosity (Akinci et al. 2012, eq. 11)
+class WcsphOracleWallFriction : public GpuTest, public ::testing::WithParamInterface<std::tuple<int, Kernel, Precision>> {};
+
+TEST_P(WcsphOracleWallFriction, DensityPressureAndForcesMatchBruteForce) {
+  auto [dim, kernel, prec] = GetParam();
+  check_against_oracle(dim, kernel, ViscosityModel::artificial, prec, true);
+}
+
+// A cloud expanded by 3 % (pressures clamped, tension) with jitter: pairs closer than W(r) / W(dx) = 5^(1/4)
+// get Monaghan 2000's artificial pressure.
+class WcsphOracleTension : public GpuTest, public ::testing::WithParamInterface<std::tuple<int, Kernel, Precision>> {};
+
+TEST_P(WcsphOracleTension, DensityPressureAndForcesMatchBruteForce) {
+  auto [dim, kernel, prec] = GetParam();
+  check_against_oracle(dim, kernel, ViscosityModel::laminar, prec, false, 1.03);
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, WcsphOracleTension,
+                         ::testing::Combine(::testing::Values(2, 3),
+                                            ::testing::Values(Kernel::cubic_spline, Kernel::wendland_c2, Kernel::muller2003),
+                                            ::testing::Values(Precision::float32, Precision::float64)));
+
+INSTANTIATE_TEST_SUITE_P(Models, WcsphOracleWallFriction,
+                         ::testing::Combine(::testing::Values(2, 3),
+                                            ::testing::Values(Kernel::cubic_spline, Kernel::wendland_c2),
+                                            ::testing::Values(Precision::float32, Precision::float64)));
 
 INSTANTIATE_TEST_SUITE_P(
     Models, WcsphOracle,
@@ -471,4 +529,175 @@ TEST_F(GpuTest, CornerImpactWallPressureStaysWithinTheFluids) {
   EXPECT_GT(fluid_peak, 10 * head) << "the block must hit the corner, or the test checks nothing";
   EXPECT_LE(wall_peak, fluid_peak + head);
   EXPECT_EQ(sim.stats().lost, 0u);
+}
+
+// Issue #16 item 4: wall friction under artificial viscosity (fluid.artificial_wall_friction).
+// Stokes' first problem: a 2D channel, periodic along x, walls at y = 0 and y = 0.15 m, filled with fluid
+// moving at U along x, no gravity. Free-slip walls leave it moving; with friction a viscous layer
+// grows from each wall: u = U erf(y / (2 sqrt(nu t))), whose momentum deficit per wall,
+// D = int (U - u) dy = 2 U sqrt(nu t / pi) (less a constant where the no-slip plane sits between the
+// first wall layer and the face), grows as sqrt(t): nu = pi (dD/dsqrt(t) / 2U)^2, independent of
+// that offset. Monaghan's Pi_ij applied to every pair has nu = alpha c h / (2 (d + 2)) in the continuum
+// limit (Monaghan 2005, sec. 4.6); in a shear flow v_ij . r_ij = du/dy x_ij y_ij is negative for half
+// of the pairs (x_ij y_ij < 0), each pair's stress ~ (x_ij y_ij)^2 either way, so the approaching-pair
+// switch halves it: nu = alpha c h / (4 (d + 2)) = 0.0625 alpha c h in 2D. That continuum limit needs
+// h >> dx; at the default support (2 dx) the lattice sum of Pi_ij itself, for u = y^2 / 2 (so a_x = nu),
+// gives 0.0411 alpha c h (0.0823 without the switch): the expectation the measurement is held to.
+double lattice_artificial_nu(double alpha, double c, double dx, double H) {
+  const double h = H / 2, eta2 = 0.01 * h * h;
+  double sum_w = 0, ax = 0;
+  const int reach = int(std::ceil(H / dx));
+  for (int pass = 0; pass < 2; ++pass)
+    for (int i = -reach; i <= reach; ++i)
+      for (int j = -reach; j <= reach; ++j) {
+        const double x = i * dx, y = j * dx, r = std::hypot(x, y);  // x_j - x_i
+        if (r >= H) continue;
+        if (pass == 0) { sum_w += vksph::test::paper_w(Kernel::cubic_spline, 2, H, r); continue; }
+        if (r == 0) continue;
+        const double mass = 1.0 / sum_w;  // rho0 = 1
+        const double vr = (0.0 - 0.5 * y * y) * (0.0 - x);  // (u_i - u_j) (x_i - x_j)
+        if (vr >= 0) continue;
+        const double pi_ij = -alpha * c * h * vr / (r * r + eta2);  // rho_bar = rho0 = 1
+        const double grad_x = vksph::test::paper_dw(Kernel::cubic_spline, 2, H, r) * (0.0 - x) / r;
+        ax -= mass * pi_ij * grad_x;
+      }
+  return ax;
+}
+
+TEST_F(GpuTest, ArtificialWallFrictionGrowsAStokesLayer) {
+  const double U = 1.0, alpha = 0.4, c = 20.0, dx = 0.005, height = 0.15, end = 0.1;
+  auto run = [&](bool friction, std::vector<double>* times, std::vector<double>* deficit, double* near_wall) {
+    Scene s;
+    s.source = "stokes layer";
+    s.simulation.dimension = 2;
+    s.simulation.gravity = {0, 0, 0};
+    s.fluid.spacing = dx;
+    s.fluid.speed_of_sound = c;
+    s.fluid.viscosity_model = ViscosityModel::artificial;
+    s.fluid.artificial_alpha = alpha;
+    s.fluid.artificial_wall_friction = friction;
+    s.domain.min = {0, 0, 0};
+    s.domain.max = {0.03, height, 0};
+    s.domain.periodic = {true, false, false};
+    FluidBox b;
+    b.min = s.domain.min;
+    b.max = s.domain.max;
+    b.velocity = {U, 0, 0};
+    s.fluid.boxes.push_back(b);
+    Model m = make_model(s);
+    Simulation sim(ctx(), m, false);
+    sim.initialize();
+    const double width = s.domain.max[0] - s.domain.min[0];
+    for (double t_out = 0.02; t_out < end + 1e-9; t_out += 0.02) {
+      while (sim.time() < t_out - 1e-12) sim.step(std::min(sim.next_dt().dt, t_out - sim.time()));
+      ASSERT_EQ(sim.stats().bad_pass, 0u);
+      io::Frame f = sim.frame(0);
+      const auto& v = vksph::test::point_array(f, "velocity").real;
+      const auto& rho = vksph::test::point_array(f, "density").real;
+      double d = 0, first = 0;
+      int first_n = 0;
+      for (size_t i = 0; i < f.count(); ++i) {
+        d += (U - v[3 * i]) * m.mass / rho[i] / width / 2;  // per wall
+        double y = f.points[3 * i + 1];
+        if (std::min(y, height - y) < dx) first += v[3 * i], ++first_n;
+      }
+      times->push_back(sim.time());
+      deficit->push_back(d);
+      *near_wall = first / first_n;
+    }
+  };
+  std::vector<double> t_on, d_on, t_off, d_off;
+  double u_on = 0, u_off = 0;
+  run(true, &t_on, &d_on, &u_on);
+  run(false, &t_off, &d_off, &u_off);
+  // least-squares slope of D against sqrt(t)
+  double sx = 0, sy = 0, sxx = 0, sxy = 0, n = double(t_on.size());
+  for (size_t k = 0; k < t_on.size(); ++k) {
+    double x = std::sqrt(t_on[k]);
+    sx += x, sy += d_on[k], sxx += x * x, sxy += x * d_on[k];
+  }
+  const double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+  const double nu_measured = std::numbers::pi * std::pow(slope / (2 * U), 2);
+  const double h = dx;  // support 2 spacings: h = H / 2
+  const double nu_continuum = alpha * c * h / (4 * (2 + 2)), nu_expected = lattice_artificial_nu(alpha, c, dx, 2 * dx);
+  std::printf("stokes layer: nu measured %.4g m^2/s (lattice sum %.4g, continuum alpha c h / (4 (d+2)) = %.4g); "
+              "deficit at t = %.2f s: %.4g m (friction), %.3g m (free-slip); first-row u %.4f / %.6f m/s\n",
+              nu_measured, nu_expected, nu_continuum, t_on.back(), d_on.back(), d_off.back(), u_on, u_off);
+  EXPECT_NEAR(u_off, U, 5e-3 * U) << "free-slip walls must not slow the layer";
+  EXPECT_LT(std::abs(d_off.back()), 0.01 * d_on.back()) << "free-slip: no momentum lost to the walls";
+  // Stokes at the first row (y = dx/2), t = 0.1 s: u = U erf(dx / (4 sqrt(nu t))) = 0.1 U
+  EXPECT_LT(u_on, 0.5 * U) << "with friction the fluid at the wall must slow down";
+  EXPECT_NEAR(nu_measured, nu_expected, 0.2 * nu_expected);
+}
+
+// Issue #16 item 7: the Taylor-Green start sets the analytic pressure p = -rho0 U^2/4 (cos 2kx + cos 2ky),
+// k = 2 pi / L (from grad p = -rho (u . grad) u for u = -U cos kx sin ky, v = U sin kx cos ky), decaying as
+// exp(-16 pi^2 nu t / L^2) (twice the velocity's rate), through the density of the displaced lattice
+// (engine/particles.cpp). scenes/taylor_green_2d.toml at L/25, to t = 0.1 s (an acoustic crossing L / c).
+// Pressure is compared with its mean removed (a uniform pressure exerts no force in the periodic box; the
+// mean rises as the lattice disorders, 175 Pa by t = 0.1 s from either start). Frame 0 must hold the field
+// (relative L2 within 5 %). After it the fluid rings about SPH's own balance: the SPH gradient of the
+// pressure wave (wavenumber 2k) is G times the exact one, G = -(1/2k) sum_j V dW/dx_j sin(2k x_j) on the
+// lattice (0.87 at L/25, support 4 spacings), so the pressure that holds the vortex is 1/G to 1/G^2 times
+// the analytic one; the start may ring by up to twice that excess, 2 (1/G^2 - 1), but not by the
+// amplitude itself, as the plain lattice (p = 0 at t = 0, today's start before issue #16) does.
+TEST_F(GpuTest, TaylorGreenStartsWithTheAnalyticPressure) {
+  Scene s = io::load_scene_file(vksph::test::source_path("scenes/taylor_green_2d.toml"), {"fluid.spacing=0.04"});
+  const FluidBox& box = s.fluid.boxes.at(0);
+  const double U = box.velocity_amplitude, L = box.max[0] - box.min[0], rho0 = s.fluid.rest_density;
+  const double k = 2 * std::numbers::pi / L, nu = s.fluid.viscosity, amplitude = 0.5 * rho0 * U * U;
+  Model m = make_model(s);
+  const double dx = m.spacing, H = m.support;
+  double G = 0, sum_w = 0;
+  for (int pass = 0; pass < 2; ++pass)
+    for (int i = -4; i <= 4; ++i)
+      for (int j = -4; j <= 4; ++j) {
+        double x = i * dx, r = std::hypot(i, j) * dx;
+        if (r >= H) continue;
+        if (pass == 0) sum_w += vksph::test::paper_w(s.simulation.kernel, 2, H, r);
+        else if (r > 0) G -= vksph::test::paper_dw(s.simulation.kernel, 2, H, r) * x / r * std::sin(2 * k * x) / (2 * k) / sum_w;
+      }
+  const double ring = 2 * (1 / (G * G) - 1);
+  struct Sample { double error, projection; };
+  auto samples = [&](ParticleSet* ps) {
+    Simulation sim(ctx(), m, false, ps);
+    sim.initialize();
+    std::vector<Sample> out;
+    for (int frame = 0; frame <= 5; ++frame) {
+      const double t_out = 0.02 * frame;
+      while (sim.time() < t_out - 1e-12) sim.step(std::min(sim.next_dt().dt, t_out - sim.time()));
+      EXPECT_EQ(sim.stats().bad_pass, 0u);
+      io::Frame f = sim.frame(0);
+      const auto& p = vksph::test::point_array(f, "pressure").real;
+      const double decay = std::exp(-16 * std::numbers::pi * std::numbers::pi * nu * sim.time() / (L * L));
+      double mean = 0;
+      for (double x : p) mean += x / double(p.size());
+      double e2 = 0, a2 = 0, pa_p = 0;
+      for (size_t i = 0; i < f.count(); ++i) {
+        double x = f.points[3 * i] - box.min[0], y = f.points[3 * i + 1] - box.min[1];
+        double pa = -0.25 * rho0 * U * U * (std::cos(2 * k * x) + std::cos(2 * k * y)) * decay;
+        e2 += (p[i] - mean - pa) * (p[i] - mean - pa);
+        a2 += pa * pa;
+        pa_p += (p[i] - mean) * pa;
+      }
+      out.push_back({std::sqrt(e2 / a2), pa_p / a2});
+    }
+    return out;
+  };
+  ParticleSet plain;  // the plain lattice with the analytic velocity
+  for (int j = 0; j < 25; ++j)
+    for (int i = 0; i < 25; ++i) {
+      double x = (i + 0.5) * dx, y = (j + 0.5) * dx;
+      plain.position.push_back({box.min[0] + x, box.min[1] + y, 0});
+      plain.velocity.push_back({-U * std::cos(k * x) * std::sin(k * y), U * std::sin(k * x) * std::cos(k * y), 0});
+    }
+  ParticleSet start = make_fluid(m);
+  ASSERT_EQ(start.size(), plain.size());
+  std::vector<Sample> with = samples(&start), without = samples(&plain);
+  std::printf("taylor-green L/25: amplitude %.0f Pa, G = %.4f, ring bound 2 (1/G^2 - 1) = %.3f\n", amplitude, G, ring);
+  for (size_t n = 0; n < with.size(); ++n)
+    std::printf("  t = %.2f s: pressure L2 error %.1f %%, projection %.3f (plain lattice %.1f %%, %.3f)\n", 0.02 * n,
+                100 * with[n].error, with[n].projection, 100 * without[n].error, without[n].projection);
+  EXPECT_LT(with[0].error, 0.05) << "frame 0 holds the analytic pressure";
+  for (size_t n = 1; n < with.size(); ++n) EXPECT_LT(with[n].error, ring) << "t = " << 0.02 * n << " s: a start-up transient";
 }

@@ -30,6 +30,7 @@ VKSPH_CONST SPEC_EOS_PRESSURE = 9;    // 1: compute_density writes p = EOS(rho) 
 VKSPH_CONST SPEC_PRESSURE_FORCE = 10; // 1: compute_forces adds the pressure force; 0: the solver adds its own
 VKSPH_CONST SPEC_WALL_DENSITY = 11;   // WALL_DENSITY_*: the density wall particles stand in for
 VKSPH_CONST SPEC_INTEGRATE_ACCELERATION = 12; // 1: integrate does v += dt a; 0: the solver already did (DFSPH)
+VKSPH_CONST SPEC_WALL_FRICTION = 13;  // 1: wall particles take part in the artificial viscosity (fluid.artificial_wall_friction)
 // Bodies and open faces (issue 19):
 VKSPH_CONST SPEC_OPEN_FACES = 24;     // bit 2a: the low face of axis a has no wall (outflow), bit 2a + 1: the high face
 

@@ -16,6 +16,7 @@
 #include "io/run_dir.h"
 #include "io/scene.h"
 #include "io/vtu.h"
+#include "engine/model.h"
 #include "tests/support/gpu_test.h"
 
 using namespace vksph;
@@ -51,6 +52,10 @@ struct Outcome {
   std::string dir;
   size_t frames = 0;
   double last_max_speed = 0;
+  size_t outside = 0;        // active particles outside the domain, over every frame
+  size_t inactive = 0;       // particles flagged lost (active = 0) in the last frame
+  double energy_gain = 0;    // max over frames of E - E0 - elastic0, over the energy scale (below)
+  std::vector<std::vector<double>> x;  // per frame: x of each particle by id (2 particles or fewer)
 };
 
 // Runs, then checks what every case must hold whatever it expects: exit 0 or 1 (never 2 for a
@@ -59,14 +64,58 @@ struct Outcome {
 Outcome run_case(const std::string& name, const std::string& toml, const std::vector<std::string>& sets) {
   Outcome o;
   RunOptions opt;
-  opt.scene = io::load_scene_text(toml, name + ".toml", sets);
+  std::vector<std::string> all = sets;
+  all.push_back("output.fields=[\"active\"]");
+  opt.scene = io::load_scene_text(toml, name + ".toml", all);
   opt.out_dir = o.dir = temp_dir("extremes_" + name);
   o.run = run_simulation(opt);
   EXPECT_TRUE(o.run.exit_code == 0 || o.run.exit_code == 1) << name << ": exit " << o.run.exit_code << ": " << o.run.message;
   auto entries = io::PvdSeries::read_pvd(o.dir + "/particles.pvd");
   EXPECT_GE(entries.size(), 1u) << name << ": frame 0 at least";
-  for (const auto& e : entries) {
+  // E = sum m (|v|^2 / 2 - g . (x - domain.min)) from each frame in double precision; the column's
+  // elastic energy at frame 0, sum m e(rho), e = int_rho0^rho p / rho^2 (Tait, p >= 0), is the one
+  // store a conservative run can draw on; scale: the larger of E0's kinetic part and M |g| H.
+  const Model model = make_model(opt.scene);
+  const Scene& sc = model.scene;
+  const int dim = model.dimension;
+  const double rho0 = sc.fluid.rest_density, B = model.eos_stiffness, m = model.mass;
+  double e0 = 0, elastic0 = 0, scale = 0;
+  for (size_t fi = 0; fi < entries.size(); ++fi) {
+    const auto& e = entries[fi];
     io::Frame f = io::read_vtu(o.dir + "/" + e.file);
+    const auto* vel = &vksph::test::point_array(f, "velocity").real;
+    const auto* rho = &vksph::test::point_array(f, "density").real;
+    const io::PointArray* active = f.find("active");
+    double energy = 0, kinetic = 0;
+    size_t inactive = 0;
+    for (size_t i = 0; i < f.count(); ++i) {
+      bool on = !active || (active->real.empty() ? active->integer[i] != 0 : active->real[i] != 0);
+      inactive += !on;
+      for (int a = 0; a < dim && on; ++a) {
+        double x = f.points[3 * i + a], lo = sc.domain.min[a], hi = sc.domain.max[a], tol = 1e-6 * (hi - lo) + 1e-9;
+        if (x < lo - tol || x > hi + tol) ++o.outside;
+      }
+      double v2 = 0;
+      for (int a = 0; a < 3; ++a) v2 += (*vel)[3 * i + a] * (*vel)[3 * i + a];
+      kinetic += 0.5 * m * v2;
+      energy += 0.5 * m * v2;
+      for (int a = 0; a < dim; ++a) energy -= m * sc.simulation.gravity[a] * (f.points[3 * i + a] - sc.domain.min[a]);
+      if (fi == 0 && (*rho)[i] > rho0 && sc.fluid.eos == Eos::tait)
+        elastic0 += m * B * (std::pow((*rho)[i] / rho0, 6) / (6 * rho0) + 1 / (*rho)[i] - 7 / (6 * rho0));
+    }
+    if (fi == 0) {
+      e0 = energy;
+      double g = std::hypot(sc.simulation.gravity[0], sc.simulation.gravity[1], sc.simulation.gravity[2]);
+      scale = std::max(kinetic, m * double(f.count()) * g * model.fluid_height);
+    }
+    if (scale > 0) o.energy_gain = std::max(o.energy_gain, (energy - e0 - elastic0) / scale);
+    o.inactive = inactive;
+    if (f.count() <= 2) {
+      std::vector<double> xs(f.count());
+      const auto& ids = vksph::test::point_array(f, "id");
+      for (size_t i = 0; i < f.count(); ++i) xs[size_t(ids.integer.empty() ? ids.real[i] : double(ids.integer[i]))] = f.points[3 * i];
+      o.x.push_back(xs);
+    }
     size_t bad = 0;
     for (double x : f.points) bad += !std::isfinite(x);
     for (const auto& a : f.arrays)
@@ -84,23 +133,30 @@ Outcome run_case(const std::string& name, const std::string& toml, const std::ve
   std::string status = info.value("status", "");
   if (o.run.exit_code == 0) EXPECT_EQ(status, "completed") << name;
   if (o.run.exit_code == 1) EXPECT_EQ(status.rfind("failed", 0), 0u) << name << ": " << status;
-  std::printf("[%s] exit %d, %llu steps, t = %.4g s, %zu frames, max|v| %.3g m/s%s%s\n", name.c_str(),
+  std::printf("[%s] exit %d, %llu steps, t = %.4g s, %zu frames, max|v| %.3g m/s, energy gain %+.3g of the scale, "
+              "%zu outside, %zu lost%s%s\n", name.c_str(),
               o.run.exit_code, (unsigned long long)o.run.steps, o.run.simulated_time, o.frames, o.last_max_speed,
-              o.run.message.empty() ? "" : ": ", o.run.message.c_str());
+              o.energy_gain, o.outside, o.inactive, o.run.message.empty() ? "" : ": ", o.run.message.c_str());
+  EXPECT_EQ(o.outside, 0u) << name << ": every active particle stays inside the domain";
   return o;
 }
 
-// The expectation of a case.
-void expect(const Outcome& o, Expect e, double end_time = 0.05) {
+// The expectation of a case. A stable run keeps every particle (none lost: the fluid's mass is kept) and
+// gains no energy beyond the column's initial elastic energy plus `energy_tolerance` of the energy
+// scale (kinetic at t = 0, or M g H) over its frames. A stopped run names step, time and `pass`.
+void expect(const Outcome& o, Expect e, double end_time = 0.05, const std::string& pass = "compute_density",
+            double energy_tolerance = 0.01) {
   if (e == Expect::stable) {
     EXPECT_EQ(o.run.exit_code, 0) << o.run.message;
     EXPECT_NEAR(o.run.simulated_time, end_time, 1e-9);
     EXPECT_EQ(o.frames, size_t(std::lround(end_time / 0.01)) + 1);
+    EXPECT_EQ(o.inactive, 0u) << "no particle lost: the fluid's mass is kept";
+    EXPECT_LE(o.energy_gain, energy_tolerance) << "energy gained beyond the initial elastic energy";
   } else {
     EXPECT_EQ(o.run.exit_code, 1) << "expected the guard to stop the run";
     const std::string& m = o.run.message;
     EXPECT_TRUE(std::regex_search(m, std::regex("at step [0-9]+, t = [-0-9.e+]+ s"))) << m;
-    EXPECT_NE(m.find(" in pass "), std::string::npos) << m;
+    EXPECT_NE(m.find(" in pass " + pass), std::string::npos) << m;
   }
 }
 

@@ -48,7 +48,7 @@ void run_tg(const std::string& name, const std::vector<std::string>& sets, uint3
               name.c_str(), tg.fit_from, tg.fit_to, tg.fit_frames, tg.decay_rate, tg.energy_decay_rate, tg.exact_rate,
               100 * tg.rate_error, 100 * tg.energy_rate_error, 100 * tg.l2_velocity_error,
               100 * tg.max_l2_velocity_error, (unsigned long long)r.steps, r.wall_s);
-  for (auto [from, to] : {std::pair{0.0, 0.2}, {0.0, 0.5}, {0.5, 1.0}}) {
+  for (auto [from, to] : {std::pair{0.0, 0.2}, {0.0, 0.3}, {0.0, 0.5}, {0.5, 1.0}}) {
     auto w = cases::taylor_green(o.out_dir, 0.01, 1.0, 1.0, 0, 0, from, to);
     std::printf("%s: window [%.1f, %.1f] s: amplitude rate error %.1f %%, energy rate error %.1f %%\n", name.c_str(),
                 from, to, 100 * w.rate_error, 100 * w.energy_rate_error);
