@@ -6,8 +6,7 @@
 // free-slip unless WALL_FRICTION),
 // or Muller et al. 2003 (viscosity-kernel Laplacian); surface tension as the cohesion term of
 // Becker & Teschner 2007 (eq. 7) with kappa = sigma / (rho0 h^3): a_i -= kappa sum_j V_j (x_i - x_j) W
-// (not calibrated against the Laplace pressure); with the pressure clamp, Monaghan 2000's artificial
-// pressure on pairs in tension (tensile_repulsion). Gather only, no atomics. Without PRESSURE_FORCE the
+// (not calibrated against the Laplace pressure). Gather only, no atomics. Without PRESSURE_FORCE the
 // pressure term is left to the solver (PCISPH: pcisph_pressure_force).
 #include "shaders/glsl/common.glsl"
 #include "shaders/glsl/particles.glsl"
@@ -25,19 +24,6 @@ layout(std430, binding = B_BOUNDARY_CELL_END) readonly buffer BEnd { uint bounda
 layout(std430, binding = B_BOUNDARY_PRESSURE) readonly buffer BPres { real2 boundary_pressure[]; };
 layout(std430, binding = B_ACCELERATION) writeonly buffer Acc { real4 acceleration[]; };
 layout(std430, binding = B_STATS) buffer StatsBuf { Stats stats; };
-
-// The tension the pressure clamp (p >= 0 wherever an axis has walls) took away, -min(EOS(rho), 0) / rho^2.
-real tension_rho2(real rho) { return CLAMP_PRESSURE == 1u ? max(-eos_pressure(rho), 0.0) / (rho * rho) : 0.0; }
-
-// Monaghan 2000's artificial pressure R_ij f^n, f = W(r) / W(dx), R_ij = eps (|p_i|/rho_i^2 + |p_j|/rho_j^2)
-// over the pair's negative pressures, n = 4, eps = 0.2 (sec. 4), added to the pair's tension -(|p_i|/rho_i^2 +
-// |p_j|/rho_j^2), which the clamp keeps from pulling: (t_i + t_j) max(eps f^n - 1, 0). It pushes a pair in
-// tension apart when f^4 > 5 (r < 0.78 dx with the cubic spline at support 2): two free particles bounce
-// off one another instead of passing through, a fluid at rest (neighbours at dx or more) is unchanged.
-real tensile_repulsion(real t_ij, real w, real w_dx) {
-  real f = w / w_dx, f2 = f * f;
-  return t_ij > 0.0 ? t_ij * max(0.2 * f2 * f2 - 1.0, 0.0) : 0.0;
-}
 
 // Viscous acceleration on i from one neighbour (velocity difference vij = v_i - v_j).
 real3 viscous(real3 r, real rlen, real3 vij, real mj, real rhoi, real rhoj) {
@@ -86,17 +72,13 @@ void main() {
   real3 vi = velocity[i].xyz;
   real rhoi = density[i];
   real pi_rho2 = pressure[i] / (rhoi * rhoi);
-  real ti = tension_rho2(rhoi), w_dx = kernel_w(P.shift_spacing);  // shift_spacing = dx
   precise real3 a_p = real3(0.0);
   precise real3 a_v = real3(0.0);
   NEIGHBOUR_LOOP_BEGIN(xi.xyz, position, cell_start, cell_end)
     if (j != i) {
       real rlen = sqrt(r2);
       real rhoj = density[j];
-      if (PRESSURE_FORCE == 1u) {
-        real art = CLAMP_PRESSURE == 1u ? tensile_repulsion(ti + tension_rho2(rhoj), kernel_w(rlen), w_dx) : 0.0;
-        a_p -= P.mass * (pi_rho2 + pressure[j] / (rhoj * rhoj) + art) * kernel_grad(r, rlen);
-      }
+      if (PRESSURE_FORCE == 1u) a_p -= P.mass * (pi_rho2 + pressure[j] / (rhoj * rhoj)) * kernel_grad(r, rlen);
       if (VISCOSITY != VISCOSITY_NONE) a_v += viscous(r, rlen, vi - velocity[j].xyz, P.mass, rhoi, rhoj);
       if (SURFACE_TENSION == 1u) a_v -= P.surface_tension * (P.mass / rhoj) * kernel_w(rlen) * r;
     }

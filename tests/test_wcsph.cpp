@@ -45,7 +45,6 @@ struct Oracle {
   std::vector<Vec3> a;
   std::vector<double> scale;  // sum_j |f_ij|, the force error scale
   int walls_pressed = 0;      // wall particles with p_b > 0
-  int tensile_pairs = 0;      // pairs pushed apart by Monaghan 2000's artificial pressure
 };
 
 double dist(const Vec3& x, const Vec3& y, Vec3* r) {
@@ -215,16 +214,6 @@ Oracle oracle(const Model& m, const std::vector<Vec3>& x, const std::vector<Vec3
       if (j == i || len >= H) continue;
       Vec3 g = grad(r, len);
       double c = -m.mass * (o.p[i] / (o.rho[i] * o.rho[i]) + o.p[j] / (o.rho[j] * o.rho[j]));
-      if (m.clamp_pressure) {
-        // Monaghan 2000 (sec. 4): the pair term with the unclamped pressures and the artificial pressure
-        // R_ij f^4, R_ij = 0.2 (|p_i|/rho_i^2 + |p_j|/rho_j^2) over the negative ones, f = W(r) / W(dx);
-        // its tensile part (negative pressures plus R f^4) may push but not pull, as the clamp
-        double ten = 0;
-        for (size_t q : {i, j}) ten += std::min(eos(o.rho[q]), 0.0) / (o.rho[q] * o.rho[q]);
-        double f = W(len) / W(m.spacing);
-        double tensile = ten + 0.2 * std::abs(ten) * std::pow(f, 4);
-        if (tensile > 0) c -= m.mass * tensile, ++o.tensile_pairs;
-      }
       add({c * g[0], c * g[1], c * g[2]});
       Vec3 vij{v[i][0] - v[j][0], v[i][1] - v[j][1], v[i][2] - v[j][2]};
       add(visc(r, len, vij, m.mass, o.rho[j]));
@@ -261,8 +250,7 @@ Oracle oracle(const Model& m, const std::vector<Vec3>& x, const std::vector<Vec3
 class WcsphOracle : public GpuTest,
                     public ::testing::WithParamInterface<std::tuple<int, Kernel, ViscosityModel, Precision>> {};
 
-void check_against_oracle(int dim, Kernel kernel, ViscosityModel visc, Precision prec, bool wall_friction,
-                          double compression = 0.97) {
+void check_against_oracle(int dim, Kernel kernel, ViscosityModel visc, Precision prec, bool wall_friction) {
   Scene s = cloud_scene(dim, kernel, visc, prec);
   s.fluid.artificial_wall_friction = wall_friction;
   Model m = make_model(s);
@@ -272,7 +260,7 @@ void check_against_oracle(int dim, Kernel kernel, ViscosityModel visc, Precision
   std::uniform_real_distribution<double> u(-1, 1);
   Vec3 c{0.05, 0.125, dim == 3 ? -0.125 : 0.0};
   for (auto& p : ps.position)
-    for (int a = 0; a < dim; ++a) p[a] = c[a] + compression * (p[a] - c[a]) + 0.2 * s.fluid.spacing * u(rng);
+    for (int a = 0; a < dim; ++a) p[a] = c[a] + 0.97 * (p[a] - c[a]) + 0.2 * s.fluid.spacing * u(rng);
   for (auto& v : ps.velocity)
     for (int a = 0; a < dim; ++a) v[a] = 0.5 * u(rng);
   Simulation sim(vksph::test::gpu_context(), m, false, &ps);
@@ -298,12 +286,8 @@ void check_against_oracle(int dim, Kernel kernel, ViscosityModel visc, Precision
   EXPECT_LT(worst_p, tol) << "pressure";
   EXPECT_LT(worst_a, 5 * tol) << "acceleration";
   double max_p = *std::max_element(o.p.begin(), o.p.end());
-  if (compression < 1) {
-    EXPECT_GT(max_p, 0) << "the compressed cloud must have pressure, or the test checks nothing";
-    EXPECT_GT(o.walls_pressed, 0) << "some wall particles must carry pressure, or the wall term is untested";
-  } else {
-    EXPECT_GT(o.tensile_pairs, 0) << "the expanded cloud must have close pairs in tension, or the term is untested";
-  }
+  EXPECT_GT(max_p, 0) << "the compressed cloud must have pressure, or the test checks nothing";
+  EXPECT_GT(o.walls_pressed, 0) << "some wall particles must carry pressure, or the wall term is untested";
 }
 
 TEST_P(WcsphOracle, DensityPressureAndForcesMatchBruteForce) {
@@ -318,20 +302,6 @@ TEST_P(WcsphOracleWallFriction, DensityPressureAndForcesMatchBruteForce) {
   auto [dim, kernel, prec] = GetParam();
   check_against_oracle(dim, kernel, ViscosityModel::artificial, prec, true);
 }
-
-// A cloud expanded by 3 % (pressures clamped, tension) with jitter: pairs closer than W(r) / W(dx) = 5^(1/4)
-// get Monaghan 2000's artificial pressure.
-class WcsphOracleTension : public GpuTest, public ::testing::WithParamInterface<std::tuple<int, Kernel, Precision>> {};
-
-TEST_P(WcsphOracleTension, DensityPressureAndForcesMatchBruteForce) {
-  auto [dim, kernel, prec] = GetParam();
-  check_against_oracle(dim, kernel, ViscosityModel::laminar, prec, false, 1.03);
-}
-
-INSTANTIATE_TEST_SUITE_P(Models, WcsphOracleTension,
-                         ::testing::Combine(::testing::Values(2, 3),
-                                            ::testing::Values(Kernel::cubic_spline, Kernel::wendland_c2, Kernel::muller2003),
-                                            ::testing::Values(Precision::float32, Precision::float64)));
 
 INSTANTIATE_TEST_SUITE_P(Models, WcsphOracleWallFriction,
                          ::testing::Combine(::testing::Values(2, 3),

@@ -2,6 +2,12 @@
 // states what it expects: the run stays stable (the adaptive step absorbs it), or the guard stops it
 // cleanly: exit 1, one message naming step, time, pass (and the particle when one is to blame), every
 // earlier frame readable. Never a crash, a hang, a NaN written as data, or output that says nothing.
+// And each asserts physics (issue #16 item 12): every active particle inside the domain in every frame;
+// a stable run loses no particle (its mass is kept) and gains no energy beyond the column's initial
+// elastic energy (E = kinetic + gravitational from the frames, in double precision, within 1 % of the
+// larger of the initial kinetic energy and M g H); a stopped run names the pass the physics blames (the
+// density error: compute_density; PCISPH's loop: pcisph_correct_pressure); two particles do not pass
+// (case 6, which fails: issue #16 item 5 is open).
 // Tiny 2D scenes (tens to hundreds of particles, 0.05 s) keep the suite short.
 // Case 15 (the 100 000-step hydrostatic tank, ~17 minutes) is in tests/extremes/test_long_run.cpp.
 #include <gtest/gtest.h>
@@ -201,9 +207,18 @@ TEST(Extremes, OneParticle) {
   expect(o, Expect::stable);
 }
 
-// 6. Two particles head-on at 1 m/s without gravity: stable, and they pass through one another
-// unchanged. A lone particle's density is m W(0) = 0.45 rho0, the Tait pressure is clamped at 0 below
-// rho0, so nothing repels them (a limit of clamped-pressure WCSPH, stated here, not a crash).
+// 6. Two particles head-on at 1 m/s without gravity. A lone particle's density is m W(0) = 0.45 rho0 and
+// two together reach at most 0.9 rho0, so the Tait pressure, clamped at 0 below rho0, never pushes and
+// they pass through one another unchanged. Physically they must not pass (issue #16 item 5), so that is
+// asserted here, and this case FAILS until the model keeps particles in tension apart (docs/PHYSICS.md:
+// Monaghan 2000's artificial pressure made them bounce but the inviscid box gained 112 % energy; a
+// clamp only at free surfaces cannot help, two lone particles are at a free surface). Energy: none gained.
+void expect_no_pass(const Outcome& o) {
+  ASSERT_GE(o.x.size(), 2u);
+  for (size_t f = 0; f < o.x.size(); ++f)
+    EXPECT_LT(o.x[f][0], o.x[f][1]) << "frame " << f << ": the particles passed through one another";
+}
+
 TEST(Extremes, TwoParticlesHeadOn) {
   auto o = run_case("two_head_on", kTank,
                     {"simulation.gravity=[0.0, 0.0]", "fluid.speed_of_sound=20.0",
@@ -211,7 +226,8 @@ TEST(Extremes, TwoParticlesHeadOn) {
                      "fluid.box[1]={min=[0.14, 0.1], max=[0.15, 0.11], velocity=[-1.0, 0.0]}"});
   EXPECT_EQ(o.run.fluid_particles, 2u);
   expect(o, Expect::stable);
-  EXPECT_NEAR(o.last_max_speed, 1.0, 1e-3) << "no energy gained";
+  EXPECT_LE(o.last_max_speed, 1.0 + 1e-3) << "no energy gained";
+  expect_no_pass(o);
 }
 
 // 7. All particles in one grid cell (support = 12 spacings: the 10 x 10 block spans less than one
@@ -236,13 +252,13 @@ TEST(Extremes, InitialOverlapHalfSpacing) {
 TEST(Extremes, ThrownOutAtHighSpeed) {
   auto o = run_case("thrown_out", kTank, {"fluid.box[0].velocity=[100.0, 0.0]", "fluid.speed_of_sound=200.0"});
   expect(o, Expect::guard_stops);
+  EXPECT_EQ(o.inactive, 0u) << "no particle left the domain";
   EXPECT_NE(o.run.message.find("particle "), std::string::npos) << o.run.message;
 }
 
 // 10. The tank 1e4 m from the origin: float64 matches the tank at the origin; in float32 the
 // positions are quantised to 1e-3 m (a tenth of the spacing), the model warns, and the density turns
-// noisy (measured: max |v| 3.9 m/s against 1.0 at the origin; with the earlier mirrored wall term
-// the guard stopped it at step ~150 of 180).
+// noisy until the guard stops the run (compute_density), its speeds off the origin's.
 TEST(Extremes, FarFromOriginFloat32AndFloat64) {
   std::vector<std::string> far = {"domain.min=[10000.0, 10000.0]", "domain.max=[10000.2, 10000.2]",
                                   "fluid.box[0].min=[10000.0, 10000.0]", "fluid.box[0].max=[10000.1, 10000.1]"};
@@ -257,11 +273,12 @@ TEST(Extremes, FarFromOriginFloat32AndFloat64) {
   EXPECT_TRUE(o64.run.warnings.empty());
   // float32 at 10 km resolves 0.98 mm = 0.1 spacings: the run warns, and its result is not the
   // origin's (the guard stops it, or its speeds are off by more than half)
+  // (measured: the density noise reaches the guard at step 120 of 180, t = 0.033 s, max |v| 3.9 m/s)
   auto o32 = run_case("far_fp32", kTank, far);
   ASSERT_EQ(o32.run.warnings.size(), 1u);
   EXPECT_NE(o32.run.warnings[0].find("float64"), std::string::npos) << o32.run.warnings[0];
-  if (o32.run.exit_code == 1) expect(o32, Expect::guard_stops);
-  else EXPECT_GT(std::abs(o32.last_max_speed - at_origin.last_max_speed), 0.5 * at_origin.last_max_speed);
+  expect(o32, Expect::guard_stops);
+  EXPECT_GT(std::abs(o32.last_max_speed - at_origin.last_max_speed), 0.5 * at_origin.last_max_speed);
 }
 
 // 11. A fluid layer one particle high on the floor: stable.
@@ -277,8 +294,7 @@ TEST(Extremes, PcisphEtaBelowReach) {
   auto o = run_case("pcisph_eta_1e-5", kTank,
                     {"simulation.solver=\"pcisph\"", "pcisph.max_density_error=1e-5", "pcisph.max_iterations=10",
                      "pcisph.max_failed_steps=5"});
-  expect(o, Expect::guard_stops);
-  EXPECT_NE(o.run.message.find("pcisph_correct_pressure"), std::string::npos) << o.run.message;
+  expect(o, Expect::guard_stops, 0.05, "pcisph_correct_pressure");
   EXPECT_LE(o.run.steps, 6u);
 }
 
@@ -335,21 +351,15 @@ TEST(Extremes, ThreeDimensional) {
                         "fluid.box[1]={min=[0.14, 0.1, 0.1], max=[0.16, 0.12, 0.12], velocity=[-1.0, 0.0, 0.0]}"});
   EXPECT_EQ(pair.run.fluid_particles, 2u);
   expect(pair, Expect::stable);
+  expect_no_pass(pair);  // fails until issue #16 item 5 is done (case 6)
 }
 
 // 14, continued: 3D versions of 3, 4, 5, 7, 9 and 11 in the same 3D box (c derived: 14 m/s).
 TEST(Extremes, ThreeDimensionalSoundViscosityFewParticles) {
-  // the 0.1 m column at c = 1.4 m/s: 24 % hydrostatic compression at the floor by the EOS; the
-  // computed density (the wall's part bounded to 1.01 rho0) starts at 19 %, just inside the 20 % guard:
-  // the run may complete, but its log must report the compression
+  // the 0.1 m column at c = 1.4 m/s: the EOS compresses the floor's fluid by 24 % at rest, beyond the
+  // 20 % guard, so the guard stops the run in compute_density (measured: step 9, 0.2005)
   auto slow = run_case("3d_sound_x0.1", kBox3d, {"fluid.speed_of_sound=1.4"});
-  if (slow.run.exit_code == 1) {
-    expect(slow, Expect::guard_stops);
-  } else {
-    auto err = io::read_csv_columns(slow.dir + "/log.csv")["density_error_max"];
-    ASSERT_FALSE(err.empty());
-    EXPECT_GT(*std::max_element(err.begin(), err.end()), 0.15) << "the log must show the compression";
-  }
+  expect(slow, Expect::guard_stops);
   auto fast = run_case("3d_sound_x10", kBox3d, {"fluid.speed_of_sound=140.0"});
   expect(fast, Expect::stable);
   auto inviscid = run_case("3d_viscosity_0", kBox3d, {"fluid.viscosity=0.0"});
@@ -375,5 +385,6 @@ TEST(Extremes, ThreeDimensionalOneCellAndThrown) {
   auto thrown = run_case("3d_thrown_out", kBox3d,
                          {"fluid.box[0].velocity=[100.0, 0.0, 0.0]", "fluid.speed_of_sound=200.0"});
   expect(thrown, Expect::guard_stops);
+  EXPECT_EQ(thrown.inactive, 0u) << "no particle left the domain";
   EXPECT_NE(thrown.run.message.find("particle "), std::string::npos) << thrown.run.message;
 }
