@@ -273,8 +273,10 @@ std::vector<Key> build_keys() {
                                   "rest at ρ0 (Akinci et al. 2012, eq. 11: a_i −= ψ_b Π_ib ∇W_ib, ψ_b = ρ0 V_b), so "
                                   "flow along a wall is slowed (a viscous layer ν = α c h / (2(d + 2)) grows from it); "
                                   "false = walls are free-slip under artificial viscosity (the laminar and muller2003 "
-                                  "models are always no-slip). Default false: existing results unchanged and, measured, "
-                                  "the dam break's front is no closer to the experiment with it (docs/PHYSICS.md)"}));
+                                  "models are always no-slip). Default false: existing results unchanged; on the 2D dam "
+                                  "break it brings the front closer to Martin & Moyce (RMS L/40 12.0 % -> 10.3 %), but "
+                                  "through a wall viscosity some 70 times water's, not the physical boundary layer "
+                                  "(docs/PHYSICS.md)"}));
   k.back().omit_default = true;
   k.push_back(key("fluid", "surface_tension", AT(s.fluid.surface_tension),
                   {.unit = "N/m", .range = kNonNegative,
