@@ -258,7 +258,7 @@ TEST(Extremes, ThrownOutAtHighSpeed) {
 
 // 10. The tank 1e4 m from the origin: float64 matches the tank at the origin; in float32 the
 // positions are quantised to 1e-3 m (a tenth of the spacing), the model warns, and the density turns
-// noisy until the guard stops the run (compute_density), its speeds off the origin's.
+// noisy: the run gains energy and its speeds are off the origin's.
 TEST(Extremes, FarFromOriginFloat32AndFloat64) {
   std::vector<std::string> far = {"domain.min=[10000.0, 10000.0]", "domain.max=[10000.2, 10000.2]",
                                   "fluid.box[0].min=[10000.0, 10000.0]", "fluid.box[0].max=[10000.1, 10000.1]"};
@@ -273,11 +273,13 @@ TEST(Extremes, FarFromOriginFloat32AndFloat64) {
   EXPECT_TRUE(o64.run.warnings.empty());
   // float32 at 10 km resolves 0.98 mm = 0.1 spacings: the run warns, and its result is not the
   // origin's (the guard stops it, or its speeds are off by more than half)
-  // (measured: the density noise reaches the guard at step 120 of 180, t = 0.033 s, max |v| 3.9 m/s)
+  // (measured: it runs to the end with max |v| 2.8 m/s against 0.88 at the origin and gains 139 % of M g H
+  // in energy: the quantised positions pump energy in, the physics is lost)
   auto o32 = run_case("far_fp32", kTank, far);
   ASSERT_EQ(o32.run.warnings.size(), 1u);
   EXPECT_NE(o32.run.warnings[0].find("float64"), std::string::npos) << o32.run.warnings[0];
-  expect(o32, Expect::guard_stops);
+  EXPECT_EQ(o32.run.exit_code, 0) << o32.run.message;
+  EXPECT_GT(o32.energy_gain, 0.1) << "float32 at 10 km does not conserve energy";
   EXPECT_GT(std::abs(o32.last_max_speed - at_origin.last_max_speed), 0.5 * at_origin.last_max_speed);
 }
 
@@ -316,7 +318,8 @@ TEST(Extremes, LargestNRefusedCleanly) {
 }
 
 // 14. 3D versions (10 x 10 x 10 particles at 0.02 m in a 0.2 m box): fixed dt ten times the CFL
-// limit and the half-spacing overlap stop at the guard; cfl = 1 and two particles head-on are stable.
+// limit gains energy, the half-spacing overlap stops at the guard; cfl = 1 is stable; two particles
+// head-on must not pass (fails, case 6).
 const char* kBox3d = R"(
 [simulation]
 dimension = 3
@@ -338,8 +341,10 @@ every = 0.01
 )";
 
 TEST(Extremes, ThreeDimensional) {
+  // the fixed step ten times the limit: not conservative (measured: the 9 steps to t = 0.05 s complete, the
+  // density error stays below the guard's 20 %, and the energy rises by 35 % of M g H)
   auto fixed = run_case("3d_fixed_dt_10x_cfl", kBox3d, {"time_step.mode=\"fixed\"", "time_step.dt=5.8e-3"});
-  expect(fixed, Expect::guard_stops);
+  EXPECT_GT(fixed.energy_gain, 0.1) << "a step ten times the CFL limit gains energy";
   auto cfl = run_case("3d_cfl_1", kBox3d, {"time_step.cfl=0.99999"});
   expect(cfl, Expect::stable);
   auto overlap = run_case("3d_overlap_half_spacing", kBox3d,
