@@ -2,7 +2,8 @@
 // Acceleration of every fluid particle: gravity, the symmetric pressure force
 // -sum_j m (p_i/rho_i^2 + p_j/rho_j^2) grad W (Monaghan 1992), boundary particles (Akinci et al.
 // 2012, eq. 10, with the wall's own pressure p_b of compute_wall_pressure), and the scene's viscosity:
-// laminar (Morris, Fox & Zhu 1997, eq. 8; walls no-slip), artificial (Monaghan 1992, Pi_ij),
+// laminar (Morris, Fox & Zhu 1997, eq. 8; walls no-slip), artificial (Monaghan 1992, Pi_ij; walls
+// free-slip unless WALL_FRICTION),
 // or Muller et al. 2003 (viscosity-kernel Laplacian); surface tension as the cohesion term of
 // Becker & Teschner 2007 (eq. 7) with kappa = sigma / (rho0 h^3): a_i -= kappa sum_j V_j (x_i - x_j) W
 // (not calibrated against the Laplace pressure). Gather only, no atomics. Without PRESSURE_FORCE the
@@ -91,6 +92,8 @@ void main() {
       if (PRESSURE_FORCE == 1u) a_p -= psi * (pi_rho2 + boundary_pressure[j].y) * kernel_grad(r, rlen);
       if (VISCOSITY == VISCOSITY_LAMINAR || VISCOSITY == VISCOSITY_MULLER2003)
         a_v += viscous(r, rlen, no_slip_factor(xi.xyz, xi.xyz - r) * vi, psi, rhoi, P.rest_density);
+      // artificial viscosity with the wall at rest as fluid of mass psi at rho0 (Akinci et al. 2012, eq. 11)
+      if (VISCOSITY == VISCOSITY_ARTIFICIAL && WALL_FRICTION == 1u) a_v += viscous(r, rlen, vi, psi, rhoi, P.rest_density);
     NEIGHBOUR_LOOP_END
   }
   real3 a = P.gravity.xyz + a_p + a_v;

@@ -2,6 +2,12 @@
 // states what it expects: the run stays stable (the adaptive step absorbs it), or the guard stops it
 // cleanly: exit 1, one message naming step, time, pass (and the particle when one is to blame), every
 // earlier frame readable. Never a crash, a hang, a NaN written as data, or output that says nothing.
+// And each asserts physics (issue #16 item 12): every active particle inside the domain in every frame;
+// a stable run loses no particle (its mass is kept) and gains no energy beyond the column's initial
+// elastic energy (E = kinetic + gravitational from the frames, in double precision, within 1 % of the
+// larger of the initial kinetic energy and M g H); a stopped run names the pass the physics blames (the
+// density error: compute_density; PCISPH's loop: pcisph_correct_pressure); two particles do not pass
+// (case 6, which fails: issue #16 item 5 is open).
 // Tiny 2D scenes (tens to hundreds of particles, 0.05 s) keep the suite short.
 // Case 15 (the 100 000-step hydrostatic tank, ~17 minutes) is in tests/extremes/test_long_run.cpp.
 #include <gtest/gtest.h>
@@ -16,6 +22,7 @@
 #include "io/run_dir.h"
 #include "io/scene.h"
 #include "io/vtu.h"
+#include "engine/model.h"
 #include "tests/support/gpu_test.h"
 
 using namespace vksph;
@@ -51,6 +58,10 @@ struct Outcome {
   std::string dir;
   size_t frames = 0;
   double last_max_speed = 0;
+  size_t outside = 0;        // active particles outside the domain, over every frame
+  size_t inactive = 0;       // particles flagged lost (active = 0) in the last frame
+  double energy_gain = 0;    // max over frames of E - E0 - elastic0, over the energy scale (below)
+  std::vector<std::vector<double>> x;  // per frame: x of each particle by id (2 particles or fewer)
 };
 
 // Runs, then checks what every case must hold whatever it expects: exit 0 or 1 (never 2 for a
@@ -59,14 +70,58 @@ struct Outcome {
 Outcome run_case(const std::string& name, const std::string& toml, const std::vector<std::string>& sets) {
   Outcome o;
   RunOptions opt;
-  opt.scene = io::load_scene_text(toml, name + ".toml", sets);
+  std::vector<std::string> all = sets;
+  all.push_back("output.fields=[\"active\"]");
+  opt.scene = io::load_scene_text(toml, name + ".toml", all);
   opt.out_dir = o.dir = temp_dir("extremes_" + name);
   o.run = run_simulation(opt);
   EXPECT_TRUE(o.run.exit_code == 0 || o.run.exit_code == 1) << name << ": exit " << o.run.exit_code << ": " << o.run.message;
   auto entries = io::PvdSeries::read_pvd(o.dir + "/particles.pvd");
   EXPECT_GE(entries.size(), 1u) << name << ": frame 0 at least";
-  for (const auto& e : entries) {
+  // E = sum m (|v|^2 / 2 - g . (x - domain.min)) from each frame in double precision; the column's
+  // elastic energy at frame 0, sum m e(rho), e = int_rho0^rho p / rho^2 (Tait, p >= 0), is the one
+  // store a conservative run can draw on; scale: the larger of E0's kinetic part and M |g| H.
+  const Model model = make_model(opt.scene);
+  const Scene& sc = model.scene;
+  const int dim = model.dimension;
+  const double rho0 = sc.fluid.rest_density, B = model.eos_stiffness, m = model.mass;
+  double e0 = 0, elastic0 = 0, scale = 0;
+  for (size_t fi = 0; fi < entries.size(); ++fi) {
+    const auto& e = entries[fi];
     io::Frame f = io::read_vtu(o.dir + "/" + e.file);
+    const auto* vel = &vksph::test::point_array(f, "velocity").real;
+    const auto* rho = &vksph::test::point_array(f, "density").real;
+    const io::PointArray* active = f.find("active");
+    double energy = 0, kinetic = 0;
+    size_t inactive = 0;
+    for (size_t i = 0; i < f.count(); ++i) {
+      bool on = !active || (active->real.empty() ? active->integer[i] != 0 : active->real[i] != 0);
+      inactive += !on;
+      for (int a = 0; a < dim && on; ++a) {
+        double x = f.points[3 * i + a], lo = sc.domain.min[a], hi = sc.domain.max[a], tol = 1e-6 * (hi - lo) + 1e-9;
+        if (x < lo - tol || x > hi + tol) ++o.outside;
+      }
+      double v2 = 0;
+      for (int a = 0; a < 3; ++a) v2 += (*vel)[3 * i + a] * (*vel)[3 * i + a];
+      kinetic += 0.5 * m * v2;
+      energy += 0.5 * m * v2;
+      for (int a = 0; a < dim; ++a) energy -= m * sc.simulation.gravity[a] * (f.points[3 * i + a] - sc.domain.min[a]);
+      if (fi == 0 && (*rho)[i] > rho0 && sc.fluid.eos == Eos::tait)
+        elastic0 += m * B * (std::pow((*rho)[i] / rho0, 6) / (6 * rho0) + 1 / (*rho)[i] - 7 / (6 * rho0));
+    }
+    if (fi == 0) {
+      e0 = energy;
+      double g = std::hypot(sc.simulation.gravity[0], sc.simulation.gravity[1], sc.simulation.gravity[2]);
+      scale = std::max(kinetic, m * double(f.count()) * g * model.fluid_height);
+    }
+    if (scale > 0) o.energy_gain = std::max(o.energy_gain, (energy - e0 - elastic0) / scale);
+    o.inactive = inactive;
+    if (f.count() <= 2) {
+      std::vector<double> xs(f.count());
+      const auto& ids = vksph::test::point_array(f, "id");
+      for (size_t i = 0; i < f.count(); ++i) xs[size_t(ids.integer.empty() ? ids.real[i] : double(ids.integer[i]))] = f.points[3 * i];
+      o.x.push_back(xs);
+    }
     size_t bad = 0;
     for (double x : f.points) bad += !std::isfinite(x);
     for (const auto& a : f.arrays)
@@ -84,23 +139,30 @@ Outcome run_case(const std::string& name, const std::string& toml, const std::ve
   std::string status = info.value("status", "");
   if (o.run.exit_code == 0) EXPECT_EQ(status, "completed") << name;
   if (o.run.exit_code == 1) EXPECT_EQ(status.rfind("failed", 0), 0u) << name << ": " << status;
-  std::printf("[%s] exit %d, %llu steps, t = %.4g s, %zu frames, max|v| %.3g m/s%s%s\n", name.c_str(),
+  std::printf("[%s] exit %d, %llu steps, t = %.4g s, %zu frames, max|v| %.3g m/s, energy gain %+.3g of the scale, "
+              "%zu outside, %zu lost%s%s\n", name.c_str(),
               o.run.exit_code, (unsigned long long)o.run.steps, o.run.simulated_time, o.frames, o.last_max_speed,
-              o.run.message.empty() ? "" : ": ", o.run.message.c_str());
+              o.energy_gain, o.outside, o.inactive, o.run.message.empty() ? "" : ": ", o.run.message.c_str());
+  EXPECT_EQ(o.outside, 0u) << name << ": every active particle stays inside the domain";
   return o;
 }
 
-// The expectation of a case.
-void expect(const Outcome& o, Expect e, double end_time = 0.05) {
+// The expectation of a case. A stable run keeps every particle (none lost: the fluid's mass is kept) and
+// gains no energy beyond the column's initial elastic energy plus `energy_tolerance` of the energy
+// scale (kinetic at t = 0, or M g H) over its frames. A stopped run names step, time and `pass`.
+void expect(const Outcome& o, Expect e, double end_time = 0.05, const std::string& pass = "compute_density",
+            double energy_tolerance = 0.01) {
   if (e == Expect::stable) {
     EXPECT_EQ(o.run.exit_code, 0) << o.run.message;
     EXPECT_NEAR(o.run.simulated_time, end_time, 1e-9);
     EXPECT_EQ(o.frames, size_t(std::lround(end_time / 0.01)) + 1);
+    EXPECT_EQ(o.inactive, 0u) << "no particle lost: the fluid's mass is kept";
+    EXPECT_LE(o.energy_gain, energy_tolerance) << "energy gained beyond the initial elastic energy";
   } else {
     EXPECT_EQ(o.run.exit_code, 1) << "expected the guard to stop the run";
     const std::string& m = o.run.message;
     EXPECT_TRUE(std::regex_search(m, std::regex("at step [0-9]+, t = [-0-9.e+]+ s"))) << m;
-    EXPECT_NE(m.find(" in pass "), std::string::npos) << m;
+    EXPECT_NE(m.find(" in pass " + pass), std::string::npos) << m;
   }
 }
 
@@ -145,9 +207,18 @@ TEST(Extremes, OneParticle) {
   expect(o, Expect::stable);
 }
 
-// 6. Two particles head-on at 1 m/s without gravity: stable, and they pass through one another
-// unchanged. A lone particle's density is m W(0) = 0.45 rho0, the Tait pressure is clamped at 0 below
-// rho0, so nothing repels them (a limit of clamped-pressure WCSPH, stated here, not a crash).
+// 6. Two particles head-on at 1 m/s without gravity. A lone particle's density is m W(0) = 0.45 rho0 and
+// two together reach at most 0.9 rho0, so the Tait pressure, clamped at 0 below rho0, never pushes and
+// they pass through one another unchanged. Physically they must not pass (issue #16 item 5), so that is
+// asserted here, and this case FAILS until the model keeps particles in tension apart (docs/PHYSICS.md:
+// Monaghan 2000's artificial pressure made them bounce but the inviscid box gained 112 % energy; a
+// clamp only at free surfaces cannot help, two lone particles are at a free surface). Energy: none gained.
+void expect_no_pass(const Outcome& o) {
+  ASSERT_GE(o.x.size(), 2u);
+  for (size_t f = 0; f < o.x.size(); ++f)
+    EXPECT_LT(o.x[f][0], o.x[f][1]) << "frame " << f << ": the particles passed through one another";
+}
+
 TEST(Extremes, TwoParticlesHeadOn) {
   auto o = run_case("two_head_on", kTank,
                     {"simulation.gravity=[0.0, 0.0]", "fluid.speed_of_sound=20.0",
@@ -155,7 +226,8 @@ TEST(Extremes, TwoParticlesHeadOn) {
                      "fluid.box[1]={min=[0.14, 0.1], max=[0.15, 0.11], velocity=[-1.0, 0.0]}"});
   EXPECT_EQ(o.run.fluid_particles, 2u);
   expect(o, Expect::stable);
-  EXPECT_NEAR(o.last_max_speed, 1.0, 1e-3) << "no energy gained";
+  EXPECT_LE(o.last_max_speed, 1.0 + 1e-3) << "no energy gained";
+  expect_no_pass(o);
 }
 
 // 7. All particles in one grid cell (support = 12 spacings: the 10 x 10 block spans less than one
@@ -180,13 +252,13 @@ TEST(Extremes, InitialOverlapHalfSpacing) {
 TEST(Extremes, ThrownOutAtHighSpeed) {
   auto o = run_case("thrown_out", kTank, {"fluid.box[0].velocity=[100.0, 0.0]", "fluid.speed_of_sound=200.0"});
   expect(o, Expect::guard_stops);
+  EXPECT_EQ(o.inactive, 0u) << "no particle left the domain";
   EXPECT_NE(o.run.message.find("particle "), std::string::npos) << o.run.message;
 }
 
 // 10. The tank 1e4 m from the origin: float64 matches the tank at the origin; in float32 the
 // positions are quantised to 1e-3 m (a tenth of the spacing), the model warns, and the density turns
-// noisy (measured: max |v| 3.9 m/s against 1.0 at the origin; with the earlier mirrored wall term
-// the guard stopped it at step ~150 of 180).
+// noisy: the run gains energy and its speeds are off the origin's.
 TEST(Extremes, FarFromOriginFloat32AndFloat64) {
   std::vector<std::string> far = {"domain.min=[10000.0, 10000.0]", "domain.max=[10000.2, 10000.2]",
                                   "fluid.box[0].min=[10000.0, 10000.0]", "fluid.box[0].max=[10000.1, 10000.1]"};
@@ -201,11 +273,14 @@ TEST(Extremes, FarFromOriginFloat32AndFloat64) {
   EXPECT_TRUE(o64.run.warnings.empty());
   // float32 at 10 km resolves 0.98 mm = 0.1 spacings: the run warns, and its result is not the
   // origin's (the guard stops it, or its speeds are off by more than half)
+  // (measured: it runs to the end with max |v| 2.8 m/s against 0.88 at the origin and gains 139 % of M g H
+  // in energy: the quantised positions pump energy in, the physics is lost)
   auto o32 = run_case("far_fp32", kTank, far);
   ASSERT_EQ(o32.run.warnings.size(), 1u);
   EXPECT_NE(o32.run.warnings[0].find("float64"), std::string::npos) << o32.run.warnings[0];
-  if (o32.run.exit_code == 1) expect(o32, Expect::guard_stops);
-  else EXPECT_GT(std::abs(o32.last_max_speed - at_origin.last_max_speed), 0.5 * at_origin.last_max_speed);
+  EXPECT_EQ(o32.run.exit_code, 0) << o32.run.message;
+  EXPECT_GT(o32.energy_gain, 0.1) << "float32 at 10 km does not conserve energy";
+  EXPECT_GT(std::abs(o32.last_max_speed - at_origin.last_max_speed), 0.5 * at_origin.last_max_speed);
 }
 
 // 11. A fluid layer one particle high on the floor: stable.
@@ -221,8 +296,7 @@ TEST(Extremes, PcisphEtaBelowReach) {
   auto o = run_case("pcisph_eta_1e-5", kTank,
                     {"simulation.solver=\"pcisph\"", "pcisph.max_density_error=1e-5", "pcisph.max_iterations=10",
                      "pcisph.max_failed_steps=5"});
-  expect(o, Expect::guard_stops);
-  EXPECT_NE(o.run.message.find("pcisph_correct_pressure"), std::string::npos) << o.run.message;
+  expect(o, Expect::guard_stops, 0.05, "pcisph_correct_pressure");
   EXPECT_LE(o.run.steps, 6u);
 }
 
@@ -244,7 +318,8 @@ TEST(Extremes, LargestNRefusedCleanly) {
 }
 
 // 14. 3D versions (10 x 10 x 10 particles at 0.02 m in a 0.2 m box): fixed dt ten times the CFL
-// limit and the half-spacing overlap stop at the guard; cfl = 1 and two particles head-on are stable.
+// limit gains energy, the half-spacing overlap stops at the guard; cfl = 1 is stable; two particles
+// head-on must not pass (fails, case 6).
 const char* kBox3d = R"(
 [simulation]
 dimension = 3
@@ -266,8 +341,10 @@ every = 0.01
 )";
 
 TEST(Extremes, ThreeDimensional) {
+  // the fixed step ten times the limit: not conservative (measured: the 9 steps to t = 0.05 s complete, the
+  // density error stays below the guard's 20 %, and the energy rises by 35 % of M g H)
   auto fixed = run_case("3d_fixed_dt_10x_cfl", kBox3d, {"time_step.mode=\"fixed\"", "time_step.dt=5.8e-3"});
-  expect(fixed, Expect::guard_stops);
+  EXPECT_GT(fixed.energy_gain, 0.1) << "a step ten times the CFL limit gains energy";
   auto cfl = run_case("3d_cfl_1", kBox3d, {"time_step.cfl=0.99999"});
   expect(cfl, Expect::stable);
   auto overlap = run_case("3d_overlap_half_spacing", kBox3d,
@@ -279,21 +356,15 @@ TEST(Extremes, ThreeDimensional) {
                         "fluid.box[1]={min=[0.14, 0.1, 0.1], max=[0.16, 0.12, 0.12], velocity=[-1.0, 0.0, 0.0]}"});
   EXPECT_EQ(pair.run.fluid_particles, 2u);
   expect(pair, Expect::stable);
+  expect_no_pass(pair);  // fails until issue #16 item 5 is done (case 6)
 }
 
 // 14, continued: 3D versions of 3, 4, 5, 7, 9 and 11 in the same 3D box (c derived: 14 m/s).
 TEST(Extremes, ThreeDimensionalSoundViscosityFewParticles) {
-  // the 0.1 m column at c = 1.4 m/s: 24 % hydrostatic compression at the floor by the EOS; the
-  // computed density (the wall's part bounded to 1.01 rho0) starts at 19 %, just inside the 20 % guard:
-  // the run may complete, but its log must report the compression
+  // the 0.1 m column at c = 1.4 m/s: the EOS compresses the floor's fluid by 24 % at rest, beyond the
+  // 20 % guard, so the guard stops the run in compute_density (measured: step 9, 0.2005)
   auto slow = run_case("3d_sound_x0.1", kBox3d, {"fluid.speed_of_sound=1.4"});
-  if (slow.run.exit_code == 1) {
-    expect(slow, Expect::guard_stops);
-  } else {
-    auto err = io::read_csv_columns(slow.dir + "/log.csv")["density_error_max"];
-    ASSERT_FALSE(err.empty());
-    EXPECT_GT(*std::max_element(err.begin(), err.end()), 0.15) << "the log must show the compression";
-  }
+  expect(slow, Expect::guard_stops);
   auto fast = run_case("3d_sound_x10", kBox3d, {"fluid.speed_of_sound=140.0"});
   expect(fast, Expect::stable);
   auto inviscid = run_case("3d_viscosity_0", kBox3d, {"fluid.viscosity=0.0"});
@@ -319,5 +390,6 @@ TEST(Extremes, ThreeDimensionalOneCellAndThrown) {
   auto thrown = run_case("3d_thrown_out", kBox3d,
                          {"fluid.box[0].velocity=[100.0, 0.0, 0.0]", "fluid.speed_of_sound=200.0"});
   expect(thrown, Expect::guard_stops);
+  EXPECT_EQ(thrown.inactive, 0u) << "no particle left the domain";
   EXPECT_NE(thrown.run.message.find("particle "), std::string::npos) << thrown.run.message;
 }
