@@ -10,7 +10,7 @@ std::vector<FieldRow> continuity_fields() {
   return {{.name = "density_previous", .elem = Elem::real, .binding = gpu::B_DENSITY_PREVIOUS, .exists = continuity_on}};
 }
 
-void record_density(const StepEnv& e, const gpu::Push& p) {
+void record_density(const StepEnv& e, const gpu::StepPush& p) {
   if (e.model.scene.fluid.density == DensityMode::summation || (p.flags & gpu::FLAG_EOS_PRESSURE)) {
     e.dispatch("compute_density", p, e.fluid_count);      // rho = sum m W, p = EOS(rho)
     return;

@@ -14,7 +14,7 @@ std::vector<FieldRow> continuity_fields();
 
 // The density pass of a step, right after the grid is built: compute_density (summation, and always
 // at frame 0, p.flags has FLAG_EOS_PRESSURE), or reorder_density + continuity_density.
-void record_density(const StepEnv& e, const gpu::Push& p);
+void record_density(const StepEnv& e, const gpu::StepPush& p);
 
 template <class P>
 void fill_continuity_params(P& p, const Model& m) {

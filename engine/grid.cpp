@@ -56,9 +56,9 @@ void NeighbourGrid::bind(gpu::Bindings& set) const {
 }
 
 void NeighbourGrid::record_hash(gpu::Stream& s, const gpu::Bindings& set, const PassConfig& cfg) const {
-  gpu::Push p{};
+  gpu::HashPush p{};
   p.n = count_;
-  p.a = padded_;
+  p.pair_count = padded_;
   s.dispatch(ctx_->pipeline("hash_particles", cfg.fp64, cfg.spec), set, p, padded_);
 }
 
@@ -70,9 +70,9 @@ void NeighbourGrid::record_sort(gpu::Stream& s, const gpu::Bindings& set) const 
   }
   if (sort_ == GridSort::counting) {
     // histogram (atomics) -> exclusive scan -> scatter -> rank inside each cell by index -> scatter
-    gpu::Push p{};
+    gpu::CountingSortPush p{};
     p.n = count_;
-    p.a = cell_count_;
+    p.outside_bin = cell_count_;
     s.fill(*cell_counts_, 0);
     s.dispatch(ctx_->pipeline("count_cells"), set, p, count_);
     scan_->record(s, cell_count_ + 1);
@@ -86,15 +86,15 @@ void NeighbourGrid::record_sort(gpu::Stream& s, const gpu::Bindings& set) const 
   // consecutive strides of one block size per dispatch (in registers).
   const auto& pipe = ctx_->pipeline("bitonic_sort");
   const uint32_t max_fused = ctx_->bitonic_fused();
-  gpu::Push p{};
+  gpu::BitonicPush p{};
   p.n = padded_;
   for (uint32_t k = 2; k <= padded_; k <<= 1)
     for (uint32_t j = k >> 1; j > 0;) {
       uint32_t fused = 1;
       while (fused < max_fused && (j >> fused) > 0) ++fused;
-      p.a = k;
-      p.b = j;
-      p.c = fused;
+      p.block = k;
+      p.stride = j;
+      p.stages = fused;
       s.dispatch(pipe, set, p, padded_ >> fused);
       j >>= fused;
     }
@@ -104,7 +104,7 @@ void NeighbourGrid::record_build(gpu::Stream& s, const gpu::Bindings& set, const
                                  const ParticleBuffers& b, uint32_t real4_bytes) const {
   record_hash(s, set, cfg);
   record_sort(s, set);
-  gpu::Push p{};
+  gpu::StepPush p{};
   p.n = count_;
   s.fill(cell_start_, gpu::CELL_EMPTY);
   s.dispatch(ctx_->pipeline("find_cell_ranges"), set, p, count_);

@@ -89,14 +89,13 @@ bool ProbeSampler::crosses(double t_start, double t_end) const {
 }
 
 void ProbeSampler::record_slot(gpu::Stream& s, const PassConfig& cfg, uint32_t slot, bool pressure_presort) {
-  gpu::Push p{};
+  gpu::StepPush p{};
   p.n = uint32_t(points_.points.size());
   p.flags = pressure_presort ? gpu::FLAG_PRESSURE_PRESORT : 0u;
   s.dispatch(ctx_->pipeline("sample_probe_points", cfg.fp64, cfg.spec), set_, p, p.n);
-  gpu::Push q{};
+  gpu::ProbeRingPush q{};
   q.n = uint32_t(probes_.size());
-  q.a = slot;
-  q.b = uint32_t(probes_.size());
+  q.ring_slot = slot;
   s.dispatch(ctx_->pipeline("finish_probes", cfg.fp64, cfg.spec), set_, q, q.n);
 }
 

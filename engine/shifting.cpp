@@ -14,7 +14,7 @@ std::vector<FieldRow> shifting_fields() {
   };
 }
 
-void record_shifting(const StepEnv& e, const gpu::Push& p) {
+void record_shifting(const StepEnv& e, const gpu::StepPush& p) {
   if (e.model.scene.fluid.shifting == Shifting::none) return;
   e.dispatch("compute_shift", p, e.fluid_count);  // dr = -D grad C (Lind 2012, Skillen 2013), dv
   e.dispatch("apply_shift", p, e.fluid_count);    // x += dr, v += dv, inside the domain

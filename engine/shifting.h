@@ -14,7 +14,7 @@ std::vector<FieldRow> shifting_fields();
 
 // compute_shift, apply_shift at the step's final positions (the grid the step's dynamics built);
 // nothing when fluid.shifting = "none".
-void record_shifting(const StepEnv& e, const gpu::Push& p);
+void record_shifting(const StepEnv& e, const gpu::StepPush& p);
 
 // Its members of the scene constants (SimParams).
 template <class P>

@@ -248,9 +248,9 @@ std::vector<std::vector<uint32_t>> Simulation::neighbour_lists(uint32_t max_per_
   set.bind(gpu::B_NEIGHBOUR_LIST, list).bind(gpu::B_NEIGHBOUR_COUNT, count);
   gpu::Stream s(*ctx_);
   s.begin();
-  gpu::Push p{};
+  gpu::NeighbourListPush p{};
   p.n = n;
-  p.a = K;
+  p.max_neighbours = K;
   s.dispatch(ctx_->pipeline("list_neighbours", cfg_.fp64, cfg_.spec), set, p, n);
   s.submit_and_wait();
   auto ids = fluid_.id.read<uint32_t>(n);
@@ -348,7 +348,7 @@ void Simulation::set_state(const std::vector<Vec3>& position, const std::vector<
     stream_.fill(boundary_grid_.cell_start(), gpu::CELL_EMPTY);
   }
   record_clear_stats();
-  gpu::Push p{};
+  gpu::StepPush p{};
   p.n = fluid_count_;
   p.flags = gpu::FLAG_EOS_PRESSURE;
   solver_->record_setup(env(), p);
@@ -408,8 +408,8 @@ void Simulation::record_clear_stats() {
   stream_.fill(stats_buf_, gpu::NO_PARTICLE, offsetof(gpu::Stats, bad_id), 4);
 }
 
-gpu::Push Simulation::step_push(double dt) const {
-  gpu::Push p{};
+gpu::StepPush Simulation::step_push(double dt) const {
+  gpu::StepPush p{};
   p.n = fluid_count_;
   p.dt = static_cast<float>(dt);
   uint64_t bits;
@@ -420,7 +420,7 @@ gpu::Push Simulation::step_push(double dt) const {
 }
 
 void Simulation::step(double dt) {
-  gpu::Push p = step_push(dt);
+  gpu::StepPush p = step_push(dt);
   bool timed = timing_ && steps_ % 8 == 0;
   stream_.set_timing(timed);
   timed_steps_ += timed;
@@ -572,7 +572,7 @@ io::Frame Simulation::frame(uint64_t index) const {
     } else if (field == "neighbours") {
       gpu::Stream s2(*ctx_);
       s2.begin();
-      gpu::Push q{};
+      gpu::StepPush q{};
       q.n = n;
       s2.dispatch(ctx_->pipeline("count_neighbours", cfg_.fp64, cfg_.spec), fluid_set_, q, n);
       s2.submit_and_wait();

@@ -152,7 +152,7 @@ class Simulation {
   void bind_fluid(gpu::Bindings& set) const;
   void record_clear_stats();
   void read_stats();
-  gpu::Push step_push(double dt) const;
+  gpu::StepPush step_push(double dt) const;
 
   gpu::Context* ctx_;
   Model model_;

@@ -62,19 +62,19 @@ std::string solver_number(double v) {
 
 const char* name_of(SolverId id) { return solver_row(id).name; }
 
-void StepEnv::dispatch(std::string_view pass, const gpu::Push& p, uint64_t invocations) const {
+void StepEnv::dispatch(std::string_view pass, const gpu::StepPush& p, uint64_t invocations) const {
   stream.dispatch(ctx.pipeline(pass, cfg.fp64, cfg.spec), fluid_set, p, invocations);
 }
 
-void StepEnv::dispatch_groups(std::string_view pass, const gpu::Push& p, uint32_t groups) const {
+void StepEnv::dispatch_groups(std::string_view pass, const gpu::StepPush& p, uint32_t groups) const {
   stream.dispatch_groups(ctx.pipeline(pass, cfg.fp64, cfg.spec), fluid_set, p, groups);
 }
 
 void StepEnv::build_grid() const { grid.record_build(stream, fluid_set, cfg, particles, 4 * real_bytes); }
 
-void StepEnv::record_stats(const gpu::Push& p) const {
+void StepEnv::record_stats(const gpu::StepPush& p) const {
   dispatch("reduce_stats", p, fluid_count);
-  gpu::Push q{};
+  gpu::StepPush q{};
   q.n = partial_count;
   dispatch_groups("finish_stats", q, 1);
 }

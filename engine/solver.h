@@ -42,12 +42,12 @@ struct StepEnv {
   uint32_t partial_count = 0;  // workgroups of the stats reduction
   uint32_t real_bytes = 4;
 
-  void dispatch(std::string_view pass, const gpu::Push& p, uint64_t invocations) const;
-  void dispatch_groups(std::string_view pass, const gpu::Push& p, uint32_t groups) const;
+  void dispatch(std::string_view pass, const gpu::StepPush& p, uint64_t invocations) const;
+  void dispatch_groups(std::string_view pass, const gpu::StepPush& p, uint32_t groups) const;
   // hash -> sort -> ranges -> reorder of the fluid (the seed lecture's arrays A, B, C)
   void build_grid() const;
   // reduce_stats, finish_stats: the step's one small readback
-  void record_stats(const gpu::Push& p) const;
+  void record_stats(const gpu::StepPush& p) const;
   // A solver loop whose exit test runs on the device (iterations recorded past convergence return at
   // once): `iteration` records one iteration, in batches of `first` and then 4 per host check, which
   // reads `state` (a gpu::LoopState) between batches; at most max_iterations. The stream's log marks
@@ -72,11 +72,11 @@ class Solver {
   // sorted boundary particle k. Not called when the context only plans.
   virtual void prepare(const StepEnv&, const std::vector<Vec3>& /*boundary*/, const std::vector<uint32_t>& /*order*/) {}
   // The dynamics at the current positions: grid, density, forces, stats (frame 0 and every step).
-  virtual void record_dynamics(const StepEnv& e, const gpu::Push& p) = 0;
+  virtual void record_dynamics(const StepEnv& e, const gpu::StepPush& p) = 0;
   // Frame 0 (and a restored state): the dynamics, after whatever the solver must clear first.
-  virtual void record_setup(const StepEnv& e, const gpu::Push& p) { record_dynamics(e, p); }
+  virtual void record_setup(const StepEnv& e, const gpu::StepPush& p) { record_dynamics(e, p); }
   // One step of size dt (push carries dt): everything up to the new positions, then the dynamics.
-  virtual void record_step(const StepEnv& e, const gpu::Push& p) = 0;
+  virtual void record_step(const StepEnv& e, const gpu::StepPush& p) = 0;
   // Its statistics after the step's submit, and the names of its extra log.csv columns.
   virtual SolverStepStats finish_step() { return {}; }
   virtual std::vector<std::string> log_columns() const { return {}; }

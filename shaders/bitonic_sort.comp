@@ -1,10 +1,11 @@
 #version 450
-// Array B of the sorted grid: pc.c (1..3) consecutive compare-exchange stages of a bitonic sort
-// (Batcher 1968) of pc.n (a power of two) (key, index) pairs: block size k = pc.a, strides
-// j = pc.b, j/2, ..., j >> (pc.c - 1). Each invocation owns the 2^pc.c pairs a + m d
-// (d = j >> (pc.c - 1)), which those stages compare only among themselves, in named registers
+// Array B of the sorted grid: pc.stages (1..3) consecutive compare-exchange stages of a bitonic sort
+// (Batcher 1968) of pc.n (a power of two) (key, index) pairs: block size k = pc.block, strides
+// j = pc.stride, j/2, ..., j >> (pc.stages - 1). Each invocation owns the 2^pc.stages pairs a + m d
+// (d = j >> (pc.stages - 1)), which those stages compare only among themselves, in named registers
 // (a dynamically indexed array is spilled to memory by llvmpipe). Ties are broken by index, so
 // the order is unique and deterministic.
+#define VKSPH_PUSH BitonicPush
 #include "shaders/glsl/common.glsl"
 
 layout(std430, binding = B_PAIRS) buffer Pairs { uvec2 pairs[]; };
@@ -22,12 +23,12 @@ void cmpx(inout uvec2 x, inout uvec2 y) {
 
 void main() {
   uint t = global_index();
-  uint s = clamp(pc.c, 1u, 3u);
+  uint s = clamp(pc.stages, 1u, 3u);
   if (t >= pc.n >> s) return;
-  uint d = pc.b >> (s - 1u);
-  uint a = 2u * pc.b * (t / d) + (t % d);
+  uint d = pc.stride >> (s - 1u);
+  uint a = 2u * pc.stride * (t / d) + (t % d);
   // Every pair of this invocation lies in one 2j-block, so one direction for all.
-  ascending = (a & pc.a) == 0u;
+  ascending = (a & pc.block) == 0u;
   if (s == 1u) {
     uvec2 e0 = pairs[a], e1 = pairs[a + d];
     cmpx(e0, e1);

@@ -1,11 +1,12 @@
 #version 450
-// One value per probe from its points' sums (sample_probe_points), into ring slot pc.a (pc.b probes
-// per slot): pressure p = sum V0 p~ W / S_f and speed |sum V0 v W| / S_f (Shepard normalisation over
+// One value per probe from its points' sums (sample_probe_points), into ring slot pc.ring_slot (pc.n
+// probes per slot): pressure p = sum V0 p~ W / S_f and speed |sum V0 v W| / S_f (Shepard normalisation over
 // the fluid alone: 0 where no fluid is within reach); height along the line from the floor, with the water
 // fraction phi = clamp(S_f / (1 - S_w), 0, 1) (0 where solids fill the kernel): threshold, the lowest
 // level above which phi < 1/2 (linear between the two points around the crossing), or integrated,
 // sum phi dz; force, -(surface integral of p n dA) over the target's taps, sum p dA n (n into the solid).
 // Points are summed in order: deterministic.
+#define VKSPH_PUSH ProbeRingPush
 #include "shaders/glsl/common.glsl"
 #include "shaders/glsl/particles.glsl"
 
@@ -49,5 +50,5 @@ void main() {
     for (uint k = 0u; k < e.point_count; ++k)
       out_value.xyz += shepard_pressure(point_values[f + k]) * probe_points[2u * (f + k) + 1u].xyz;
   }
-  ring[pc.a * pc.b + i] = out_value;
+  ring[pc.ring_slot * pc.n + i] = out_value;
 }

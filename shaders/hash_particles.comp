@@ -1,7 +1,8 @@
 #version 450
 // Array A of the sorted grid: the cell key of every particle (floor, dense over the grid),
-// and the (key, index) pairs to sort, padded to pc.a (a power of two) with KEY_OUTSIDE.
+// and the (key, index) pairs to sort, padded to pc.pair_count (a power of two for the bitonic sort) with KEY_OUTSIDE.
 // Particles outside the grid (or lost, w = 0) get KEY_OUTSIDE and are counted per face.
+#define VKSPH_PUSH HashPush
 #include "shaders/glsl/common.glsl"
 #include "shaders/glsl/particles.glsl"
 
@@ -12,7 +13,7 @@ layout(std430, binding = B_STATS) buffer StatsBuf { Stats stats; };
 
 void main() {
   uint i = global_index();
-  if (i >= pc.a) return;
+  if (i >= pc.pair_count) return;
   uint key = KEY_OUTSIDE;
   if (i < pc.n) {
     real4 x = position[i];

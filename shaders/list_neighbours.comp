@@ -1,7 +1,8 @@
 #version 450
-// Neighbour lists through the sorted grid: for each particle, the stable ids of up to pc.a
-// particles within the support (excluding itself) into list[i * pc.a + k], the count into
+// Neighbour lists through the sorted grid: for each particle, the stable ids of up to
+// pc.max_neighbours particles within the support (excluding itself) into list[i * pc.max_neighbours + k], the count into
 // count[i]. Used by the grid oracle tests (count_neighbours gives the `neighbours` output field).
+#define VKSPH_PUSH NeighbourListPush
 #include "shaders/glsl/common.glsl"
 #include "shaders/glsl/particles.glsl"
 
@@ -20,7 +21,7 @@ void main() {
   if (xi.w != 0.0) {
     NEIGHBOUR_LOOP_BEGIN(xi.xyz, position, cell_start, cell_end)
       if (j != i) {
-        if (k < pc.a) list[i * pc.a + k] = id[j];
+        if (k < pc.max_neighbours) list[i * pc.max_neighbours + k] = id[j];
         ++k;
       }
     NEIGHBOUR_LOOP_END

@@ -3,6 +3,7 @@
 // invocation t walks its tile in index order and sends each pair to its (digit, tile) slot, which
 // it then advances, so the pass is stable and the sort ends in (key, index) order: the bitonic
 // sort's bits. The cost per pair is constant, whatever the cells' occupancy.
+#define VKSPH_PUSH RadixDigitPush
 #include "shaders/glsl/common.glsl"
 
 layout(constant_id = SPEC_RADIX_TILE) const uint RADIX_TILE = 64u;
@@ -15,11 +16,11 @@ void main() {
   uint tiles = (pc.n + RADIX_TILE - 1u) / RADIX_TILE;
   uint t = global_index();
   if (t >= tiles) return;
-  uint mask = (1u << pc.c) - 1u;
+  uint mask = (1u << pc.digit_bits) - 1u;
   uint end = min(pc.n, (t + 1u) * RADIX_TILE);
   for (uint i = t * RADIX_TILE; i < end; ++i) {
     uvec2 pair = pairs_in[i];
-    uint slot = ((counting_bin(pair.x) >> pc.b) & mask) * tiles + t;
+    uint slot = ((counting_bin(pair.x, pc.outside_bin) >> pc.digit_shift) & mask) * tiles + t;
     uint at = digit_offset[slot];
     digit_offset[slot] = at + 1u;
     pairs_out[at] = pair;

@@ -4,6 +4,7 @@
 // sort's, bit for bit), counted over the cell's range of the first scatter; scatter_cells then runs
 // again with these slots. One loop of the cell's size per particle, whatever order the atomics of
 // count_cells gave (an insertion sort per cell degraded to n^2 / 2 steps when they came shuffled).
+#define VKSPH_PUSH CountingSortPush
 #include "shaders/glsl/common.glsl"
 
 layout(std430, binding = B_CELL_KEY) readonly buffer Keys { uint cell_key[]; };
@@ -15,9 +16,9 @@ void main() {
   uint i = global_index();
   if (i >= pc.n) return;
   uint key = cell_key[i];
-  uint bin = counting_bin(key);
+  uint bin = counting_bin(key, pc.outside_bin);
   uint begin = cell_offset[bin];
-  uint end = bin < pc.a ? cell_offset[bin + 1u] : pc.n;
+  uint end = bin < pc.outside_bin ? cell_offset[bin + 1u] : pc.n;
   uint rank = 0u;
   for (uint s = begin; s < end; ++s) rank += pairs[s].y < i ? 1u : 0u;
   cell_rank[i] = rank;

@@ -3,6 +3,7 @@
 // of every triangle (16 * point + its index in the cell's case) in triangle order, so the emit
 // passes run one invocation per vertex and per triangle instead of one per point (sparse work
 // diverges). One invocation per row of 8 points; rows of bricks without any return at once.
+#define VKSPH_PUSH SurfaceSourcesPush
 #include "shaders/glsl/common.glsl"
 #include "shaders/glsl/surface.glsl"
 
@@ -19,9 +20,9 @@ void main() {
   if (row >= pc.n) return;
   uint b = row / SURFACE_BRICK_ROWS;
   uint nb = S.brick_count;
-  // scanned brick totals: vertices, then triangles; pc.a and pc.b end them
-  uint vert_first = brick_totals[b], vert_end = b + 1u < nb ? brick_totals[b + 1u] : pc.a;
-  uint tri_start = brick_totals[nb + b], tri_end = b + 1u < nb ? brick_totals[nb + b + 1u] : pc.b;
+  // scanned brick totals: vertices, then triangles; pc.vertex_total and pc.triangle_end end them
+  uint vert_first = brick_totals[b], vert_end = b + 1u < nb ? brick_totals[b + 1u] : pc.vertex_total;
+  uint tri_start = brick_totals[nb + b], tri_end = b + 1u < nb ? brick_totals[nb + b + 1u] : pc.triangle_end;
   if (vert_first == vert_end && tri_start == tri_end) return;  // a brick inside or outside
   uint tri_first = tri_start - brick_totals[nb];
   for (uint g = row * SURFACE_BRICK; g < (row + 1u) * SURFACE_BRICK; ++g) {

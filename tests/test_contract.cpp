@@ -2,6 +2,7 @@
 // structs under std430, read back from the embedded SPIR-V (OpMemberDecorate Offset).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstddef>
 #include <map>
 #include <set>
@@ -10,6 +11,8 @@
 #include <vector>
 
 #include "engine/gpu/context.h"
+#include "engine/gpu/pipeline.h"
+#include "engine/gpu/stream.h"
 #include "tests/support/gpu_test.h"
 
 using namespace vksph::gpu;
@@ -66,7 +69,7 @@ TEST(Contract, SimParamsMatchStd430InBothPrecisions) {
   EXPECT_EQ(spirv_member_offsets(shader_spirv("compute_density", true), want64.size()), want64);
 }
 
-TEST(Contract, StatsAndPushMatchStd430) {
+TEST(Contract, StatsMatchStd430) {
   auto stats = spirv_member_offsets(shader_spirv("finish_stats", false), 14);
   std::vector<uint32_t> want = {offsetof(Stats, max_speed2_bits), offsetof(Stats, max_accel2_bits),
                                 offsetof(Stats, max_compression_bits), offsetof(Stats, max_compression_id),
@@ -75,14 +78,139 @@ TEST(Contract, StatsAndPushMatchStd430) {
                                 offsetof(Stats, lost_count), offsetof(Stats, bad_pass), offsetof(Stats, bad_id),
                                 offsetof(Stats, outside_low), offsetof(Stats, outside_high), offsetof(Stats, outflow_count)};
   EXPECT_EQ(stats, want);
-  // StatsPartial and Push both have eight 4-byte members
   for (const auto& partial : spirv_structs(shader_spirv("finish_stats", false), 8))
     EXPECT_EQ(partial.back(), offsetof(StatsPartial, active_count));
-  auto push = spirv_member_offsets(shader_spirv("integrate", false), 8);
-  std::vector<uint32_t> pwant = {offsetof(Push, n), offsetof(Push, a), offsetof(Push, b), offsetof(Push, c),
-                                 offsetof(Push, dt_lo), offsetof(Push, dt_hi), offsetof(Push, dt), offsetof(Push, flags)};
-  EXPECT_EQ(push, pwant);
-  EXPECT_LE(sizeof(Push), 128u) << "Vulkan guarantees 128 bytes of push constants";
+}
+
+namespace {
+
+// The push-constant struct of a SPIR-V module, read independently of engine/gpu/pipeline.cpp: the
+// PushConstant variable's pointee is the block `PushBlock { Family pc; }`; the family's member
+// offsets (OpMemberDecorate Offset) and its size (the end of its last 4-byte scalar member).
+struct PushLayout {
+  std::vector<uint32_t> offsets;
+  uint32_t bytes = 0;
+  bool found = false;
+};
+
+PushLayout spirv_push_layout(std::span<const uint32_t> code) {
+  std::map<uint32_t, uint32_t> pointer_to, scalar_bytes;
+  std::map<uint32_t, std::vector<uint32_t>> struct_members;
+  std::map<uint32_t, std::map<uint32_t, uint32_t>> offsets;
+  uint32_t variable_type = 0;
+  for (size_t i = 5; i < code.size();) {
+    uint32_t words = code[i] >> 16, op = code[i] & 0xffff;
+    if (words == 0) break;
+    const uint32_t* w = &code[i];
+    if (op == 21 || op == 22) scalar_bytes[w[1]] = w[2] / 8;                     // OpTypeInt / OpTypeFloat
+    if (op == 30) struct_members[w[1]].assign(w + 2, w + words);                 // OpTypeStruct
+    if (op == 32 && w[2] == 9) pointer_to[w[1]] = w[3];                          // OpTypePointer PushConstant
+    if (op == 59 && w[3] == 9) variable_type = w[1];                             // OpVariable PushConstant
+    if (op == 72 && w[3] == 35) offsets[w[1]][w[2]] = w[4];                      // OpMemberDecorate Offset
+    i += words;
+  }
+  PushLayout out;
+  if (variable_type == 0) return out;
+  const auto& block = struct_members[pointer_to[variable_type]];
+  if (block.size() != 1 || !struct_members.count(block[0])) return out;
+  uint32_t family = block[0];
+  out.found = true;
+  for (uint32_t m = 0; m < struct_members[family].size(); ++m) {
+    out.offsets.push_back(offsets[family][m]);
+    out.bytes = std::max(out.bytes, offsets[family][m] + scalar_bytes[struct_members[family][m]]);
+  }
+  return out;
+}
+
+struct PushFamily {
+  const char* name;
+  std::vector<uint32_t> offsets;  // offsetof of each member, in order
+  uint32_t bytes;                 // sizeof
+  std::set<std::string> passes;   // the shaders that declare it (StepPush: every other one)
+};
+
+std::vector<PushFamily> push_families() {
+  using St = StepPush;
+  using Ha = HashPush;
+  using Bi = BitonicPush;
+  using Co = CountingSortPush;
+  using Ra = RadixDigitPush;
+  using Ne = NeighbourListPush;
+  using Pr = ProbeRingPush;
+  using Su = SurfaceSourcesPush;
+  using Be = BenchFmaPush;
+  return {
+      {"StepPush",
+       {offsetof(St, n), offsetof(St, dt_lo), offsetof(St, dt_hi), offsetof(St, dt), offsetof(St, flags)},
+       sizeof(St),
+       {}},
+      {"HashPush", {offsetof(Ha, n), offsetof(Ha, pair_count)}, sizeof(Ha), {"hash_particles"}},
+      {"BitonicPush",
+       {offsetof(Bi, n), offsetof(Bi, block), offsetof(Bi, stride), offsetof(Bi, stages)},
+       sizeof(Bi),
+       {"bitonic_sort"}},
+      {"CountingSortPush",
+       {offsetof(Co, n), offsetof(Co, outside_bin)},
+       sizeof(Co),
+       {"count_cells", "scatter_cells", "rank_cells"}},
+      {"RadixDigitPush",
+       {offsetof(Ra, n), offsetof(Ra, outside_bin), offsetof(Ra, digit_shift), offsetof(Ra, digit_bits)},
+       sizeof(Ra),
+       {"radix_count_digits", "radix_scatter_digits"}},
+      {"NeighbourListPush", {offsetof(Ne, n), offsetof(Ne, max_neighbours)}, sizeof(Ne), {"list_neighbours"}},
+      {"ProbeRingPush", {offsetof(Pr, n), offsetof(Pr, ring_slot)}, sizeof(Pr), {"finish_probes"}},
+      {"SurfaceSourcesPush",
+       {offsetof(Su, n), offsetof(Su, vertex_total), offsetof(Su, triangle_end)},
+       sizeof(Su),
+       {"surface_list_sources"}},
+      {"BenchFmaPush", {offsetof(Be, n), offsetof(Be, rounds)}, sizeof(Be), {"bench_fma_rate"}},
+  };
+}
+
+}  // namespace
+
+// Every pass's push-constant block, as the GLSL compiler laid it out under std430 in both precisions,
+// has the member offsets and size of its family's C++ struct; a pass not listed with a family is StepPush.
+TEST(Contract, EachPassPushConstantsMatchItsFamilyStruct) {
+  auto families = push_families();
+  std::set<std::string> listed;
+  for (const auto& f : families) {
+    EXPECT_LE(f.bytes, 128u) << f.name << ": Vulkan guarantees 128 bytes of push constants";
+    EXPECT_EQ(f.bytes, 4u * f.offsets.size()) << f.name << ": 4-byte scalars, no padding";
+    listed.insert(f.passes.begin(), f.passes.end());
+  }
+  auto names = shader_names();
+  for (const auto& f : families)
+    for (const auto& pass : f.passes)
+      EXPECT_NE(std::find(names.begin(), names.end(), pass), names.end()) << f.name << " lists " << pass;
+  int checked = 0;
+  for (const auto& name : names)
+    for (bool fp64 : {false, true}) {
+      const PushFamily& f = *std::find_if(families.begin(), families.end(), [&](const PushFamily& x) {
+        return x.passes.count(name) || (x.passes.empty() && !listed.count(name));
+      });
+      PushLayout got = spirv_push_layout(shader_spirv(name, fp64));
+      ASSERT_TRUE(got.found) << name << " declares no push-constant block";
+      EXPECT_EQ(got.offsets, f.offsets) << name << (fp64 ? " (f64)" : "") << " vs " << f.name;
+      EXPECT_EQ(got.bytes, f.bytes) << name << (fp64 ? " (f64)" : "") << " vs " << f.name;
+      // what the dispatcher compares the host's struct with
+      EXPECT_EQ(push_constant_bytes(shader_spirv(name, fp64)), f.bytes) << name;
+      ++checked;
+    }
+  EXPECT_GT(checked, 80);
+}
+
+// A dispatch with another family's struct than the pass's is refused before anything is recorded.
+TEST(Contract, ADispatchWithTheWrongPushStructIsRefused) {
+  Context ctx(ContextOptions{.plan_only = true});
+  Stream s(ctx);
+  Bindings set(ctx);
+  s.begin();
+  EXPECT_THROW(s.dispatch(ctx.pipeline("bitonic_sort"), set, StepPush{}, 64), std::logic_error);
+  EXPECT_THROW(s.dispatch(ctx.pipeline("integrate"), set, BitonicPush{}, 64), std::logic_error);
+  EXPECT_NO_THROW(s.dispatch(ctx.pipeline("bitonic_sort"), set, BitonicPush{}, 64));
+  EXPECT_NO_THROW(s.dispatch(ctx.pipeline("integrate"), set, StepPush{}, 64));
+  EXPECT_EQ(s.take_log(), (std::vector<std::string>{"bitonic_sort", "integrate"}));
 }
 
 TEST(Contract, EveryPassIsEmbeddedInBothPrecisions) {

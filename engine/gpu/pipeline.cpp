@@ -1,6 +1,7 @@
 #include "engine/gpu/pipeline.h"
 
 #include <algorithm>
+#include <map>
 #include <stdexcept>
 
 #include "engine/gpu/context.h"
@@ -21,12 +22,44 @@ std::vector<uint32_t> declared_bindings(std::span<const uint32_t> spirv) {
   return out;
 }
 
+uint32_t push_constant_bytes(std::span<const uint32_t> spirv) {
+  constexpr uint32_t OP_TYPE_INT = 21, OP_TYPE_FLOAT = 22, OP_TYPE_STRUCT = 30, OP_TYPE_POINTER = 32,
+                     OP_VARIABLE = 59, OP_MEMBER_DECORATE = 72, DECORATION_OFFSET = 35, PUSH_CONSTANT = 9;
+  std::map<uint32_t, uint32_t> scalar_bytes, pointee;               // type id -> bytes; pointer id -> type
+  std::map<uint32_t, std::vector<uint32_t>> members;                 // struct id -> member type ids
+  std::map<uint32_t, std::map<uint32_t, uint32_t>> offsets;          // struct id -> member -> offset
+  uint32_t block_pointer = 0;
+  for (size_t i = 5; i < spirv.size();) {
+    uint32_t words = spirv[i] >> 16, op = spirv[i] & 0xffff;
+    if (words == 0 || i + words > spirv.size()) break;
+    const uint32_t* w = &spirv[i];
+    if ((op == OP_TYPE_INT || op == OP_TYPE_FLOAT) && words >= 3) scalar_bytes[w[1]] = w[2] / 8;
+    if (op == OP_TYPE_STRUCT) members[w[1]].assign(w + 2, w + words);
+    if (op == OP_TYPE_POINTER && words >= 4 && w[2] == PUSH_CONSTANT) pointee[w[1]] = w[3];
+    if (op == OP_VARIABLE && words >= 4 && w[3] == PUSH_CONSTANT) block_pointer = w[1];
+    if (op == OP_MEMBER_DECORATE && words >= 5 && w[3] == DECORATION_OFFSET) offsets[w[1]][w[2]] = w[4];
+    i += words;
+  }
+  if (block_pointer == 0) return 0;
+  // the block (PushBlock { Family pc; }) holds the family's struct as its one member
+  uint32_t type = pointee[block_pointer];
+  while (members.count(type) && members[type].size() == 1 && members.count(members[type][0])) type = members[type][0];
+  uint32_t end = 0;
+  for (uint32_t m = 0; m < members[type].size(); ++m) {
+    auto size = scalar_bytes.find(members[type][m]);
+    if (size == scalar_bytes.end()) throw std::logic_error("push constants hold only scalars (contract.h)");
+    end = std::max(end, offsets[type][m] + size->second);
+  }
+  return end;
+}
+
 Pipeline::Pipeline(Context& ctx, std::string name, bool fp64, const SpecValues& spec)
     : name_(std::move(name)), workgroup_size_(ctx.workgroup_size()), module_(nullptr), set_layout_(nullptr),
       layout_(nullptr), pipeline_(nullptr) {
   auto code = shader_spirv(name_, fp64);
   if (code.empty()) throw std::runtime_error("no embedded shader named " + name_);
   bindings_ = declared_bindings(code);
+  push_bytes_ = push_constant_bytes(code);
   for (uint32_t b : bindings_)
     if (b >= BINDING_COUNT)
       throw std::logic_error(name_ + " declares binding " + std::to_string(b) + ", outside the contract");
@@ -41,9 +74,11 @@ Pipeline::Pipeline(Context& ctx, std::string name, bool fp64, const SpecValues& 
     slots.emplace_back(b, vk::DescriptorType::eStorageBuffer, 1, vk::ShaderStageFlagBits::eCompute);
   set_layout_ = vk::raii::DescriptorSetLayout(
       ctx.device(), vk::DescriptorSetLayoutCreateInfo(vk::DescriptorSetLayoutCreateFlagBits::ePushDescriptorKHR, slots));
-  vk::PushConstantRange range(vk::ShaderStageFlagBits::eCompute, 0, sizeof(Push));
+  vk::PushConstantRange range(vk::ShaderStageFlagBits::eCompute, 0, push_bytes_);
   vk::DescriptorSetLayout set_layouts[] = {*set_layout_};
-  layout_ = vk::raii::PipelineLayout(ctx.device(), vk::PipelineLayoutCreateInfo({}, set_layouts, range));
+  vk::PipelineLayoutCreateInfo layout_info({}, set_layouts);
+  if (push_bytes_ > 0) layout_info.setPushConstantRanges(range);
+  layout_ = vk::raii::PipelineLayout(ctx.device(), layout_info);
   module_ = vk::raii::ShaderModule(ctx.device(), vk::ShaderModuleCreateInfo({}, code.size_bytes(), code.data()));
   std::vector<vk::SpecializationMapEntry> entries;
   std::vector<uint32_t> values;

@@ -13,7 +13,7 @@ ExclusiveScan::ExclusiveScan(Context& ctx, const Buffer& data, uint64_t max_n)
 
 void ExclusiveScan::record(Stream& s, uint32_t n) const {
   uint32_t groups = block_count(n);
-  Push p{};
+  StepPush p{};
   p.n = n;
   if (n == 0) {
     s.fill(blocks_, 0, 0, sizeof(uint32_t));
@@ -33,7 +33,7 @@ ReduceMax::ReduceMax(Context& ctx, const Buffer& data, uint64_t max_n)
 }
 
 void ReduceMax::record(Stream& s, uint32_t n) const {
-  Push p{};
+  StepPush p{};
   p.n = n;
   uint32_t groups = (n + wg_ - 1) / wg_;
   if (n > 0) s.dispatch(ctx_->pipeline("reduce_max_blocks"), bindings_, p, n);
@@ -83,16 +83,16 @@ void RadixSort::record(Stream& s, uint32_t n) const {
   const Pipeline& sum_chunks = ctx_->pipeline("radix_sum_chunks", false, tile);
   const Pipeline& scan_chunks = ctx_->pipeline("radix_scan_chunks", false, tile);
   const uint32_t chunks = (slots + kRadixTile - 1) / kRadixTile;
-  Push q{};
+  StepPush q{};
   q.n = slots;
-  Push p{};
+  RadixDigitPush p{};
   p.n = n;
-  p.a = key_bins_ - 1;  // counting_bin: KEY_OUTSIDE -> the last bin
-  p.c = digit_bits_;
+  p.outside_bin = key_bins_ - 1;  // counting_bin: KEY_OUTSIDE -> the last bin
+  p.digit_bits = digit_bits_;
   // One stable counting sort per digit, least significant first, pairs <-> scratch.
   for (uint32_t pass = 0; pass < passes_; ++pass) {
     const Bindings& set = pass % 2 == 0 ? to_scratch_ : to_pairs_;
-    p.b = pass * digit_bits_;
+    p.digit_shift = pass * digit_bits_;
     s.fill(counts_, 0, 0, uint64_t(slots) * 4);
     s.dispatch(count, set, p, tiles);
     // exclusive scan of the counts: serial chunks, their totals scanned, the chunks again

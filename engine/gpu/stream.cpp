@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <string>
 
 #include "engine/gpu/context.h"
 
@@ -51,7 +52,11 @@ void Stream::label_end(uint32_t query) {
   if (ctx_->has_debug_labels()) cmd_.endDebugUtilsLabelEXT();
 }
 
-void Stream::dispatch(const Pipeline& p, const Bindings& b, const Push& push, uint64_t invocations) {
+void Stream::record_dispatch(const Pipeline& p, const Bindings& b, const void* push, uint32_t push_bytes,
+                             uint64_t invocations) {
+  if (push_bytes != p.push_bytes())
+    throw std::logic_error(p.name() + " takes " + std::to_string(p.push_bytes()) + " bytes of push constants, given " +
+                           std::to_string(push_bytes) + " (its family's struct in shaders/shared/contract.h)");
   uint64_t groups = (invocations + p.workgroup_size() - 1) / p.workgroup_size();
   if (groups == 0) return;
   uint64_t gx = std::min<uint64_t>(groups, ctx_->max_group_count_x());
@@ -74,14 +79,11 @@ void Stream::dispatch(const Pipeline& p, const Bindings& b, const Push& push, ui
     writes.emplace_back(vk::DescriptorSet{}, binding, 0, 1, vk::DescriptorType::eStorageBuffer, nullptr, &infos.back());
   }
   if (!writes.empty()) cmd_.pushDescriptorSetKHR(vk::PipelineBindPoint::eCompute, p.layout(), 0, writes);
-  cmd_.pushConstants<Push>(p.layout(), vk::ShaderStageFlagBits::eCompute, 0, push);
+  cmd_.pushConstants<uint8_t>(p.layout(), vk::ShaderStageFlagBits::eCompute, 0,
+                              vk::ArrayProxy<const uint8_t>(push_bytes, static_cast<const uint8_t*>(push)));
   cmd_.dispatch(static_cast<uint32_t>(gx), static_cast<uint32_t>(gy), 1);
   label_end(q);
   barrier();
-}
-
-void Stream::dispatch_groups(const Pipeline& p, const Bindings& b, const Push& push, uint32_t groups) {
-  dispatch(p, b, push, uint64_t(groups) * p.workgroup_size());
 }
 
 void Stream::fill(const Buffer& buf, uint32_t value, uint64_t offset, uint64_t bytes) {

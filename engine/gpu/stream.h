@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <map>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -25,9 +26,19 @@ class Stream {
   explicit Stream(Context& ctx, bool timing = false, uint32_t max_passes = 4096);
 
   void begin();
-  // invocations are spread over 2D groups when they exceed maxComputeWorkGroupCount[0].
-  void dispatch(const Pipeline& p, const Bindings& b, const Push& push, uint64_t invocations);
-  void dispatch_groups(const Pipeline& p, const Bindings& b, const Push& push, uint32_t groups);
+  // invocations are spread over 2D groups when they exceed maxComputeWorkGroupCount[0]. `push` is
+  // the pass family's struct from the contract (StepPush, BitonicPush, ...): one of another size than
+  // the pass's push-constant block is refused (std::logic_error).
+  template <class P>
+  void dispatch(const Pipeline& p, const Bindings& b, const P& push, uint64_t invocations) {
+    static_assert(std::is_trivially_copyable_v<P> && sizeof(P) % 4 == 0 && sizeof(P) <= 128,
+                  "push constants are a contract struct of 4-byte scalars");
+    record_dispatch(p, b, &push, uint32_t(sizeof(P)), invocations);
+  }
+  template <class P>
+  void dispatch_groups(const Pipeline& p, const Bindings& b, const P& push, uint32_t groups) {
+    dispatch(p, b, push, uint64_t(groups) * p.workgroup_size());
+  }
   void fill(const Buffer& buf, uint32_t value, uint64_t offset = 0, uint64_t bytes = VK_WHOLE_SIZE);
   void copy(const Buffer& src, const Buffer& dst, uint64_t bytes, uint64_t src_offset = 0,
             uint64_t dst_offset = 0);
@@ -46,6 +57,8 @@ class Stream {
   vk::CommandBuffer cmd() { return *cmd_; }
 
  private:
+  void record_dispatch(const Pipeline& p, const Bindings& b, const void* push, uint32_t push_bytes,
+                       uint64_t invocations);
   void barrier();
   void label_begin(const std::string& name, uint32_t* query);
   void label_end(uint32_t query);

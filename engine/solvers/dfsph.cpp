@@ -35,7 +35,7 @@ class Dfsph final : public Solver {
 
   // Frame 0: density, alpha and the non-pressure forces at the initial positions (the initial
   // velocities are the scene's: no divergence-free correction before the first step).
-  void record_setup(const StepEnv& e, const gpu::Push& p) override {
+  void record_setup(const StepEnv& e, const gpu::StepPush& p) override {
     e.stream.fill(e.fields["dfsph_kappa_sum"], 0);            // no kappa to warm-start from
     e.build_grid();                                           // hash, sort, ranges, reorder
     e.dispatch("compute_density", p, e.fluid_count);          // rho (and p = EOS(rho) for frame 0)
@@ -44,7 +44,7 @@ class Dfsph final : public Solver {
     e.record_stats(p);                                        // guard and dt statistics
   }
 
-  void record_dynamics(const StepEnv& e, const gpu::Push& p) override {
+  void record_dynamics(const StepEnv& e, const gpu::StepPush& p) override {
     e.build_grid();                                           // hash, sort, ranges, reorder
     e.dispatch("dfsph_reorder_kappa", p, e.fluid_count);      // the warm start follows the sort
     e.stream.copy(e.fields["dfsph_kappa_sum_sorted"], e.fields["dfsph_kappa_sum"],
@@ -57,11 +57,11 @@ class Dfsph final : public Solver {
     e.record_stats(p);                                        // guard and dt statistics
   }
 
-  void record_step(const StepEnv& e, const gpu::Push& p) override {
+  void record_step(const StepEnv& e, const gpu::StepPush& p) override {
     e.dispatch("dfsph_predict_velocity", p, e.fluid_count);   // v* = v + dt a^nonp
     density_ = solve(e, p, 0);                                // rho* -> rho0 on v*
     e.dispatch("integrate", p, e.fluid_count);                // x += dt v*, the domain
-    gpu::Push d = p;
+    gpu::StepPush d = p;
     d.flags = 0;
     record_dynamics(e, d);
   }
@@ -115,16 +115,16 @@ class Dfsph final : public Solver {
   // One of the two solvers (Bender & Koschier 2017, Alg. 2 and 3): the warm start applies half the
   // last step's kappa sum once, then {error and kappa -> velocity correction -> exit test on the
   // error before that correction}, as the paper's loop, until the mean error is at most eta.
-  gpu::LoopState solve(const StepEnv& e, const gpu::Push& p, uint32_t solver_flag) {
-    gpu::Push s = p;
+  gpu::LoopState solve(const StepEnv& e, const gpu::StepPush& p, uint32_t solver_flag) {
+    gpu::StepPush s = p;
     s.flags = solver_flag | (settings_.warm_start ? gpu::FLAG_WARM_START : 0u);
     e.stream.fill(e.fields["dfsph_state"], 0);
     if (settings_.warm_start) {
-      gpu::Push w = s;
+      gpu::StepPush w = s;
       w.flags |= gpu::FLAG_APPLY_SUM;
       e.dispatch("dfsph_correct_velocity", w, e.fluid_count);  // last step's kappa, once
     }
-    gpu::Push q = s;
+    gpu::StepPush q = s;
     q.n = e.partial_count;
     const bool divergence = solver_flag & gpu::FLAG_DIVERGENCE;
     const char* error_pass = divergence ? "dfsph_divergence_error" : "dfsph_density_error";

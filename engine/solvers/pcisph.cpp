@@ -49,12 +49,12 @@ class Pcisph final : public Solver {
   void fill_params(gpu::SimParamsF& p) const override { fill(p); }
   void fill_params(gpu::SimParamsD& p) const override { fill(p); }
 
-  void record_setup(const StepEnv& e, const gpu::Push& p) override {
+  void record_setup(const StepEnv& e, const gpu::StepPush& p) override {
     e.stream.fill(e.fields["pressure_accel"], 0);             // no pressure acceleration before the first loop
     record_dynamics(e, p);
   }
 
-  void record_dynamics(const StepEnv& e, const gpu::Push& p) override {
+  void record_dynamics(const StepEnv& e, const gpu::StepPush& p) override {
     e.build_grid();                                           // hash, sort, ranges, reorder
     e.dispatch("compute_density", p, e.fluid_count);          // rho (p only in frame 0)
     e.dispatch("compute_forces", p, e.fluid_count);           // viscosity, tension, gravity
@@ -62,11 +62,11 @@ class Pcisph final : public Solver {
     e.dispatch("pcisph_fold_acceleration", p, e.fluid_count); // the last total into the force limit
   }
 
-  void record_step(const StepEnv& e, const gpu::Push& p) override {
+  void record_step(const StepEnv& e, const gpu::StepPush& p) override {
     run_loop(e, p);                                           // Alg. 1: pressure until |rho*_err| <= eta
     e.dispatch("pcisph_total_acceleration", p, e.fluid_count);// a = a_non-pressure + a_pressure
     e.dispatch("integrate", p, e.fluid_count);                // symplectic Euler, the domain
-    gpu::Push d = p;
+    gpu::StepPush d = p;
     d.flags = 0;
     record_dynamics(e, d);
   }
@@ -116,12 +116,12 @@ class Pcisph final : public Solver {
 
   // On the positions of time t, from p = 0: {predict x*, v* -> predicted density and pressure update
   // -> pressure acceleration -> exit test}, min_iterations + 1 first, then in batches.
-  void run_loop(const StepEnv& e, const gpu::Push& p) {
+  void run_loop(const StepEnv& e, const gpu::StepPush& p) {
     const uint32_t max_it = uint32_t(std::max(settings_.max_iterations, settings_.min_iterations));
     e.stream.fill(e.fields["pressure"], 0);
     e.stream.fill(e.fields["pressure_accel"], 0);
     e.stream.fill(e.fields["pcisph_state"], 0);
-    gpu::Push q{};
+    gpu::StepPush q{};
     q.n = e.partial_count;
     state_ = e.record_loop("pcisph loop x" + std::to_string(settings_.min_iterations) + ".." +
                                std::to_string(settings_.max_iterations),

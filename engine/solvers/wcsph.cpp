@@ -43,10 +43,10 @@ class Wcsph final : public Solver {
     pressured_ = static_cast<uint32_t>(pressured.size());
   }
 
-  void record_dynamics(const StepEnv& e, const gpu::Push& p) override {
+  void record_dynamics(const StepEnv& e, const gpu::StepPush& p) override {
     e.build_grid();                                           // hash, sort, ranges, reorder
     if (e.boundary_count > 0) {
-      gpu::Push w = p;                                        // the wall's own density and pressure
+      gpu::StepPush w = p;                                    // the wall's own density and pressure
       w.n = e.ctx.planning() ? e.boundary_count : pressured_;
       e.dispatch("compute_wall_pressure", w, w.n);
     }
@@ -55,9 +55,9 @@ class Wcsph final : public Solver {
     e.record_stats(p);                                        // guard and dt statistics
   }
 
-  void record_step(const StepEnv& e, const gpu::Push& p) override {
+  void record_step(const StepEnv& e, const gpu::StepPush& p) override {
     e.dispatch("integrate", p, e.fluid_count);                // symplectic Euler, the domain
-    gpu::Push d = p;
+    gpu::StepPush d = p;
     d.flags = 0;
     record_dynamics(e, d);
   }

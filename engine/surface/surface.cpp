@@ -362,7 +362,7 @@ Mesh Reconstructor::run(std::span<const double> points, std::span<const double> 
   grid.bind(set);
 
   gpu::Stream s(ctx, timing_);
-  gpu::Push pc{};
+  gpu::StepPush pc{};
   auto t1 = Clock::now();
   s.begin();
   if (n > 0) {
@@ -441,7 +441,7 @@ Mesh Reconstructor::run(std::span<const double> points, std::span<const double> 
   pc = {};
   pc.n = npts;
   if (!host_field) {
-    gpu::Push pr{};
+    gpu::StepPush pr{};
     if (aniso) {
       pr.n = npts / gpu::SURFACE_BRICK;  // rows of 8 points
       s.dispatch(ctx.pipeline("surface_compute_anisotropic_field"), set, pr, pr.n);
@@ -451,7 +451,7 @@ Mesh Reconstructor::run(std::span<const double> points, std::span<const double> 
     }
   }
   // cases and counts -> offsets inside each brick (vertex totals, then triangle totals), then over the bricks
-  gpu::Push pb{};
+  gpu::StepPush pb{};
   pb.n = nb;
   s.dispatch(ctx.pipeline("surface_classify_cells"), set, pb, nb);
   brick_scan.record(s, 2 * nb);
@@ -473,15 +473,15 @@ Mesh Reconstructor::run(std::span<const double> points, std::span<const double> 
   set.bind(gpu::B_SURFACE_VERTEX_SOURCE, source).bind(gpu::B_SURFACE_TRIANGLE_SOURCE, tri_source).bind(gpu::B_SURFACE_VERTICES, verts).bind(gpu::B_SURFACE_NORMALS, normals)
       .bind(gpu::B_SURFACE_VERTEX_VELOCITY, vvel).bind(gpu::B_SURFACE_TRIANGLES, tris);
   s.begin();
-  gpu::Push prow{};
+  gpu::SurfaceSourcesPush prow{};
   prow.n = nb * gpu::SURFACE_BRICK_ROWS;  // rows of 8 points
-  prow.a = nv;
-  prow.b = nv + nt;
+  prow.vertex_total = nv;
+  prow.triangle_end = nv + nt;
   s.dispatch(ctx.pipeline("surface_list_sources"), set, prow, prow.n);
-  gpu::Push pv{};
+  gpu::StepPush pv{};
   pv.n = nv;
   s.dispatch(ctx.pipeline("surface_emit_vertices"), set, pv, nv);
-  gpu::Push pt{};
+  gpu::StepPush pt{};
   pt.n = nt;
   if (nt > 0) s.dispatch(ctx.pipeline("surface_emit_triangles"), set, pt, nt);
   s.submit_and_wait();

@@ -47,7 +47,7 @@ VKSPH_CONST BOUNDARY_REFLECT = 1;
 VKSPH_CONST WALL_DENSITY_REST = 0;   // rho0 (Akinci et al. 2012, eq. 5)
 VKSPH_CONST WALL_DENSITY_OWN = 1;    // the wall's own field rho_b (compute_wall_pressure)
 
-// Push.flags bits.
+// StepPush.flags bits.
 VKSPH_CONST FLAG_EOS_PRESSURE = 1u;   // compute_density writes the EOS pressure even where the solver owns p (frame 0)
 VKSPH_CONST FLAG_DIVERGENCE = 2u;     // DFSPH passes: the divergence-free solver (else the constant-density one)
 VKSPH_CONST FLAG_WARM_START = 4u;     // dfsph_*_error: the step's kappa sum starts from the last step's (warm start)
@@ -93,7 +93,7 @@ VKSPH_CONST B_STATS = 18;            // Stats
 VKSPH_CONST B_PARTIALS = 19;         // StatsPartial per workgroup
 VKSPH_CONST B_DATA = 20;             // generic primitive input/output (scan, reduce)
 VKSPH_CONST B_BLOCKS = 21;           // generic primitive per-block scratch
-VKSPH_CONST B_NEIGHBOUR_LIST = 22;   // list_neighbours: uint stable ids, pc.a per particle
+VKSPH_CONST B_NEIGHBOUR_LIST = 22;   // list_neighbours: uint stable ids, NeighbourListPush.max_neighbours per particle
 VKSPH_CONST B_NEIGHBOUR_COUNT = 23;  // list_neighbours, count_neighbours: uint neighbours per particle (sorted order)
 VKSPH_CONST B_CELL_COUNT = 24;       // counting sort: particles per cell, scanned to offsets
 VKSPH_CONST B_CELL_RANK = 25;        // counting sort: slot of each particle inside its cell
@@ -124,16 +124,72 @@ VKSPH_CONST DENSITY_DIFFUSION_NONE = 0;
 VKSPH_CONST DENSITY_DIFFUSION_MOLTENI = 1;   // Molteni & Colagrossi 2009
 VKSPH_CONST DENSITY_DIFFUSION_FOURTAKAS = 2; // Fourtakas et al. 2019: the hydrostatic part subtracted
 
-// Push constants, shared by every pipeline (32 bytes; Vulkan guarantees 128).
-struct Push {
-  uint n;       // element count of the dispatch
-  uint a;       // pass argument (bitonic: block size k)
-  uint b;       // pass argument (bitonic: stride j)
-  uint c;       // pass argument
-  uint dt_lo;   // dt as float64 bits (low, high), used by float64 pipelines
+// Push constants: one struct per pass family. A pass reads its family's struct as `pc`
+// (shaders/glsl/common.glsl: StepPush, unless the shader defines VKSPH_PUSH to another name before
+// including it); the host fills the same struct, and gpu::Stream::dispatch refuses one whose size is
+// not the pass's block. 4-byte scalars only (std430 = C++ layout); Vulkan guarantees 128 bytes.
+
+// The time step's passes, and every pass that needs only its element count (scans, reductions,
+// reorders, surfaces, probes' sampling).
+struct StepPush {
+  uint n;      // elements of the dispatch: invocations past n do nothing
+  uint dt_lo;  // dt as float64 bits (low, high), read by float64 pipelines (push_dt)
   uint dt_hi;
-  float dt;     // dt rounded to float32, used by float32 pipelines
-  uint flags;
+  float dt;    // dt rounded to float32, read by float32 pipelines (push_dt)
+  uint flags;  // FLAG_* bits
+};
+
+// hash_particles: the cell key of every particle and the (key, index) pairs the grid sorts.
+struct HashPush {
+  uint n;           // particles hashed
+  uint pair_count;  // pairs written: n, padded with KEY_OUTSIDE to a power of two for the bitonic sort
+};
+
+// bitonic_sort: 1..3 consecutive compare-exchange stages of one block size (Batcher 1968).
+struct BitonicPush {
+  uint n;       // pairs sorted (a power of two)
+  uint block;   // k: the size of the runs sorted in alternating directions
+  uint stride;  // j: distance of the pairs the first stage compares; each next stage halves it
+  uint stages;  // stages in this dispatch (1..3)
+};
+
+// count_cells, scatter_cells, rank_cells: the counting sort of the grid.
+struct CountingSortPush {
+  uint n;            // particles
+  uint outside_bin;  // the bin of KEY_OUTSIDE, after the cells' bins: the cell count (counting_bin)
+};
+
+// radix_count_digits, radix_scatter_digits: one digit pass of the grid's LSD radix sort.
+struct RadixDigitPush {
+  uint n;            // pairs
+  uint outside_bin;  // the bin of KEY_OUTSIDE: key bins - 1 (counting_bin)
+  uint digit_shift;  // the digit of a bin is (bin >> digit_shift) & (2^digit_bits - 1)
+  uint digit_bits;
+};
+
+// list_neighbours: the neighbour lists of the grid tests.
+struct NeighbourListPush {
+  uint n;               // particles
+  uint max_neighbours;  // list entries per particle (neighbours past it are counted, not listed)
+};
+
+// finish_probes: one value per probe into one slot of the probe ring.
+struct ProbeRingPush {
+  uint n;          // probes, also the values per ring slot
+  uint ring_slot;  // the slot written: the sample's index in the batch not yet read back
+};
+
+// surface_list_sources: the source edge of every vertex and the source cell of every triangle.
+struct SurfaceSourcesPush {
+  uint n;             // rows of SURFACE_BRICK grid points (SURFACE_BRICK_ROWS per brick)
+  uint vertex_total;  // vertices of every brick: the end of the last brick's vertex range
+  uint triangle_end;  // vertices + triangles: the end of the last brick's triangle range (scanned after the vertices)
+};
+
+// bench_fma_rate: the arithmetic probe of `vksph bench`.
+struct BenchFmaPush {
+  uint n;       // invocations
+  uint rounds;  // rounds of 8 vec4 fused multiply-adds per invocation
 };
 
 // Stats block: the one small readback per step. Maxima are float bits (non-negative floats

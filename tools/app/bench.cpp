@@ -97,7 +97,8 @@ namespace {
 
 // GPU ms of one dispatch of a probe: the best of a few timed runs after an untimed one (wall
 // clock where the device has no timestamps).
-double probe_ms(gpu::Context& ctx, const gpu::Pipeline& pipe, const gpu::Bindings& set, const gpu::Push& push,
+template <class Push>
+double probe_ms(gpu::Context& ctx, const gpu::Pipeline& pipe, const gpu::Bindings& set, const Push& push,
                 uint64_t invocations) {
   gpu::Stream s(ctx, true);
   double best = std::numeric_limits<double>::infinity();
@@ -129,7 +130,7 @@ DeviceLimits measure_device_limits(gpu::Context& ctx) {
     fill.begin();
     fill.fill(src, 0x3f800000u);  // 1.0f: ordinary numbers, not denormals
     fill.submit_and_wait();
-    gpu::Push p{};
+    gpu::StepPush p{};
     p.n = uint32_t(bytes / 16);
     double ms = probe_ms(ctx, ctx.pipeline("bench_copy_bandwidth"), set, p, p.n);
     L.copy_bytes = 2.0 * double(bytes);
@@ -142,9 +143,9 @@ DeviceLimits measure_device_limits(gpu::Context& ctx) {
     gpu::Buffer dst(ctx, n * 16, "bench_fma_out");
     gpu::Bindings set(ctx);
     set.bind(gpu::B_BLOCKS, dst);
-    gpu::Push p{};
+    gpu::BenchFmaPush p{};
     p.n = uint32_t(n);
-    p.a = rounds;
+    p.rounds = rounds;
     double ms = probe_ms(ctx, ctx.pipeline("bench_fma_rate"), set, p, n);
     L.fma_flops = double(n) * rounds * 8 * 4 * 2;
     L.fma_flops_per_s = L.fma_flops / (ms * 1e-3);
