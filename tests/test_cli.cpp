@@ -17,6 +17,7 @@
 #include "io/scene.h"
 #include "io/vtu.h"
 #include "tests/support/gpu_test.h"
+#include "tests/support/resumed_run.h"
 #include "tools/app/run.h"
 
 using namespace vksph;
@@ -233,30 +234,15 @@ TEST(Cli, InterruptedBySigintWritesAFrameAndACheckpoint) {
 
 TEST(Run, ResumeIsBitwiseEqualToAStraightRunAndRefusesAnotherScene) {
   Scene scene = io::load_scene_file(source_path(kTiny2d), {"simulation.end_time=0.06", "output.checkpoint_every=0.01"});
-  std::string base = temp_dir("run_resume");
-  RunOptions straight;
-  straight.scene = scene;
-  straight.out_dir = base + "/straight";
-  RunResult a = run_simulation(straight);
-  ASSERT_EQ(a.exit_code, 0) << a.message;
-  ASSERT_GT(a.steps, 40u);
+  vksph::test::StraightAndResumed run;
+  ASSERT_NO_FATAL_FAILURE(vksph::test::run_straight_and_resumed(scene, temp_dir("run_resume"), run));
+  ASSERT_GT(run.straight.steps, 40u);
+  EXPECT_EQ(run.resumed.steps, run.straight.steps);
 
-  RunOptions first = straight;
-  first.out_dir = base + "/resumed";
-  first.max_steps = a.steps / 2 + 1;  // between output times
-  RunResult b1 = run_simulation(first);
-  ASSERT_EQ(b1.status, "interrupted") << b1.message;
-  RunOptions second = first;
-  second.max_steps = 0;
-  second.resume = true;
-  RunResult b2 = run_simulation(second);
-  ASSERT_EQ(b2.exit_code, 0) << b2.message;
-  EXPECT_EQ(b2.steps, a.steps);
-
-  auto last_a = io::PvdSeries::read_pvd(straight.out_dir + "/particles.pvd").back();
-  auto last_b = io::PvdSeries::read_pvd(first.out_dir + "/particles.pvd").back();
+  auto last_a = io::PvdSeries::read_pvd(run.straight_dir + "/particles.pvd").back();
+  auto last_b = io::PvdSeries::read_pvd(run.resumed_dir + "/particles.pvd").back();
   EXPECT_EQ(last_a.time, last_b.time);
-  io::Frame fa = io::read_vtu(straight.out_dir + "/" + last_a.file), fb = io::read_vtu(first.out_dir + "/" + last_b.file);
+  io::Frame fa = io::read_vtu(run.straight_dir + "/" + last_a.file), fb = io::read_vtu(run.resumed_dir + "/" + last_b.file);
   ASSERT_EQ(fa.points.size(), fb.points.size());
   EXPECT_TRUE(fa.points == fb.points) << "positions bitwise equal after resume";
   EXPECT_TRUE(vksph::test::point_array(fa, "velocity").real == vksph::test::point_array(fb, "velocity").real);
@@ -267,11 +253,11 @@ TEST(Run, ResumeIsBitwiseEqualToAStraightRunAndRefusesAnotherScene) {
     for (const auto& e : io::PvdSeries::read_pvd(pvd)) t.push_back(e.time);
     return t;
   };
-  std::vector<double> ta = times(straight.out_dir + "/particles.pvd"), tb = times(first.out_dir + "/particles.pvd");
+  std::vector<double> ta = times(run.straight_dir + "/particles.pvd"), tb = times(run.resumed_dir + "/particles.pvd");
   for (double t : ta) EXPECT_NE(std::find(tb.begin(), tb.end(), t), tb.end()) << "output time " << t << " lost";
   EXPECT_LE(tb.size(), ta.size() + 1);
 
-  auto r = run_cli("run " + source_path("scenes/hydrostatic_tank_2d.toml") + " --resume " + first.out_dir);
+  auto r = run_cli("run " + source_path("scenes/hydrostatic_tank_2d.toml") + " --resume " + run.resumed_dir);
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("differs"), std::string::npos) << r.output;
 }

@@ -8,13 +8,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <random>
 
 #include "engine/model.h"
 #include "engine/particles.h"
 #include "engine/simulation.h"
 #include "io/scene.h"
 #include "tests/support/gpu_test.h"
+#include "tests/support/oracle_inputs.h"
 #include "tests/support/paper_kernels.h"
 
 using namespace vksph;
@@ -48,28 +48,9 @@ Scene continuity_scene(int dim, Precision prec, bool periodic, DensityDiffusion 
   return s;
 }
 
-ParticleSet cloud(const Model& m, uint32_t n, bool one_cell, uint32_t seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(0, 1);
-  ParticleSet ps;
-  const double dx = m.spacing;
-  const Vec3& lo = m.scene.domain.min;
-  for (uint32_t k = 0; k < n; ++k) {
-    Vec3 x{};
-    if (one_cell) {
-      for (int a = 0; a < m.dimension; ++a) x[a] = lo[a] + 0.2 + 0.8 * dx * u(rng);
-    } else {
-      // 2D: rows of 20; 3D: a cube of side 7 (301 particles stay well inside the domain)
-      const uint32_t side = m.dimension == 2 ? 20 : 7;
-      uint32_t i = k % side, j = m.dimension == 2 ? k / side : (k / side) % side, l = m.dimension == 2 ? 0 : k / (side * side);
-      x = {lo[0] + (0.5 + i) * 0.97 * dx, lo[1] + (0.5 + j) * 0.97 * dx, m.dimension == 3 ? lo[2] + (0.5 + l) * 0.97 * dx : 0.0};
-      for (int a = 0; a < m.dimension; ++a) x[a] += 0.2 * dx * (u(rng) - 0.5);
-    }
-    ps.position.push_back(x);
-    ps.velocity.push_back({0.4 * (u(rng) - 0.5), 0.4 * (u(rng) - 0.5), m.dimension == 3 ? 0.4 * (u(rng) - 0.5) : 0.0});
-  }
-  return ps;
-}
+// n particles: a compressed, jittered lattice (rows of 20 in 2D; 301 particles stay well inside the
+// domain), or all inside one grid cell; random velocities.
+const test::CloudShape kCloud{.row = 20, .pitch = 0.97, .jitter = 0.2, .speed = {0.4, 0.4, 0.4}};
 
 Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
 double dot3(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
@@ -162,7 +143,7 @@ TEST_F(GpuTest, ContinuityDensityMatchesTheOracle) {
             if (prec == Precision::float64 && !ctx().info().float64) continue;
             const bool fp64 = prec == Precision::float64;
             Model m = make_model(continuity_scene(dim, prec, periodic, diff, offset));
-            ParticleSet ps = cloud(m, n, one_cell, 17 * n + dim + 3 * int(diff) + periodic);
+            ParticleSet ps = test::oracle_cloud(m, n, one_cell, 17 * n + dim + 3 * int(diff) + periodic, kCloud);
             Simulation sim(ctx(), m, false, &ps);
             sim.initialize();
             const std::string what = std::to_string(dim) + "D " + (fp64 ? "f64 " : "f32 ") +

@@ -6,13 +6,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <random>
 
 #include "engine/model.h"
 #include "engine/particles.h"
 #include "engine/simulation.h"
 #include "engine/solver.h"
 #include "tests/support/gpu_test.h"
+#include "tests/support/oracle_inputs.h"
 #include "tests/support/paper_kernels.h"
 
 using namespace vksph;
@@ -50,28 +50,9 @@ Scene dfsph_scene(int dim, Precision prec, bool walls, double offset) {
   return s;
 }
 
-// n particles: a compressed, jittered lattice near the floor, or all inside one grid cell.
-ParticleSet cloud(const Model& m, uint32_t n, bool one_cell, uint32_t seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(0, 1);
-  ParticleSet ps;
-  const double dx = m.spacing, lo = m.scene.domain.min[0];
-  for (uint32_t k = 0; k < n; ++k) {
-    Vec3 x{};
-    if (one_cell) {
-      for (int a = 0; a < m.dimension; ++a) x[a] = lo + 0.2 + 0.8 * dx * u(rng);
-    } else {
-      uint32_t side = m.dimension == 3 ? 7 : 18;
-      uint32_t i = k % side, j = (k / side) % side, l = k / (side * side);
-      x = {lo + (0.5 + i) * 0.93 * dx, lo + (0.5 + j) * 0.93 * dx, m.dimension == 3 ? lo + (0.5 + l) * 0.93 * dx : 0.0};
-      for (int a = 0; a < m.dimension; ++a) x[a] += 0.15 * dx * (u(rng) - 0.5);
-    }
-    ps.position.push_back(x);
-    Vec3 v{0.2 * (u(rng) - 0.5), -0.3 * u(rng), m.dimension == 3 ? 0.1 * (u(rng) - 0.5) : 0.0};
-    ps.velocity.push_back(v);
-  }
-  return ps;
-}
+// n particles: a compressed, jittered lattice near the floor, or all inside one grid cell; falling.
+const test::CloudShape kCloud{
+    .row = 18, .pitch = 0.93, .jitter = 0.15, .speed = {0.2, -0.3, 0.1}, .centre = {0.5, 0.0, 0.5}};
 
 Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
 double dot3(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
@@ -115,25 +96,6 @@ struct Oracle {
   }
 };
 
-std::vector<double> reals(const gpu::Buffer& b, size_t n, bool fp64) {
-  std::vector<double> out(n);
-  if (fp64) {
-    auto r = b.read<double>(n);
-    std::copy(r.begin(), r.end(), out.begin());
-  } else {
-    auto r = b.read<float>(n);
-    std::copy(r.begin(), r.end(), out.begin());
-  }
-  return out;
-}
-
-std::vector<Vec3> vec3s(const gpu::Buffer& b, size_t n, bool fp64) {
-  auto r = reals(b, 4 * n, fp64);
-  std::vector<Vec3> out(n);
-  for (size_t i = 0; i < n; ++i) out[i] = {r[4 * i], r[4 * i + 1], r[4 * i + 2]};
-  return out;
-}
-
 }  // namespace
 
 TEST_F(GpuTest, DfsphFactorAndOneDensityIterationMatchTheOracle) {
@@ -147,17 +109,17 @@ TEST_F(GpuTest, DfsphFactorAndOneDensityIterationMatchTheOracle) {
           if (prec == Precision::float64 && !ctx().info().float64) continue;
           const bool fp64 = prec == Precision::float64;
           Model m = make_model(dfsph_scene(dim, prec, walls, offset));
-          ParticleSet ps = cloud(m, n, one_cell, 11 * n + dim);
+          ParticleSet ps = test::oracle_cloud(m, n, one_cell, 11 * n + dim, kCloud);
           Simulation sim(ctx(), m, false, &ps);
           sim.initialize();
           const std::string what = std::to_string(dim) + "D " + (fp64 ? "f64 " : "f32 ") + (walls ? "walls " : "") +
                                    std::to_string(n) + (one_cell ? " in one cell" : "");
           // frame 0: alpha at the sorted positions
-          Oracle o{m, vec3s(sim.fluid_buffers().position, n, fp64), {}};
+          Oracle o{m, test::read_vec3s(sim.fluid_buffers().position, n, fp64), {}};
           for (const auto& b : make_boundary(m).position) o.wall.push_back(b);
-          auto rho = reals(sim.fields()["density"], n, fp64);
-          auto alpha = reals(sim.fields()["dfsph_factor"], n, fp64);
-          auto v0 = vec3s(sim.fluid_buffers().velocity, n, fp64);
+          auto rho = test::read_reals(sim.fields()["density"], n, fp64);
+          auto alpha = test::read_reals(sim.fields()["dfsph_factor"], n, fp64);
+          auto v0 = test::read_vec3s(sim.fluid_buffers().velocity, n, fp64);
           const double tol = fp64 ? 1e-9 : 2e-4;
           for (size_t i = 0; i < n; ++i) {
             double want = o.alpha(i, rho[i]);
@@ -188,8 +150,8 @@ TEST_F(GpuTest, DfsphFactorAndOneDensityIterationMatchTheOracle) {
           auto ids_before = sim.fluid_buffers().id.read<uint32_t>(n);
           sim.step(dt);
           auto ids = sim.fluid_buffers().id.read<uint32_t>(n);
-          auto x1 = vec3s(sim.fluid_buffers().position, n, fp64);
-          auto v1 = vec3s(sim.fluid_buffers().velocity, n, fp64);
+          auto x1 = test::read_vec3s(sim.fluid_buffers().position, n, fp64);
+          auto v1 = test::read_vec3s(sim.fluid_buffers().velocity, n, fp64);
           std::vector<size_t> where(n);
           for (size_t i = 0; i < n; ++i) where[ids_before[i]] = i;
           double vscale = 0.5;

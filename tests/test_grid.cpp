@@ -8,6 +8,7 @@
 #include "engine/simulation.h"
 #include "io/scene.h"
 #include "tests/support/gpu_test.h"
+#include "tests/support/sort_check.h"
 
 using namespace vksph;
 using vksph::test::GpuTest;
@@ -54,32 +55,7 @@ TEST_P(Sort, EverySortMatchesStdSortAndIsAPermutation) {
   NeighbourGrid grid(ctx(), n, cells, method, "t_");
   std::vector<uint32_t> keys(n);
   for (uint32_t i = 0; i < n; ++i) keys[i] = pairs[i].first;
-  grid.cell_key().upload(keys.data(), keys.size() * 4);
-  std::vector<uint32_t> flat(2ull * grid.padded(), gpu::KEY_OUTSIDE);
-  for (uint32_t i = 0; i < grid.padded(); ++i) flat[2ull * i + 1] = i;
-  for (uint32_t i = 0; i < n; ++i) flat[2ull * i] = pairs[i].first;
-  grid.pairs().upload(flat.data(), flat.size() * 4);
-  gpu::Bindings set(ctx());
-  grid.bind(set);
-  gpu::Stream s(ctx());
-  s.begin();
-  grid.record_sort(s, set);
-  s.submit_and_wait();
-  auto out = grid.pairs().read<uint32_t>(2ull * grid.padded());
-  auto want = pairs;
-  std::sort(want.begin(), want.end());
-  std::vector<bool> seen(n, false);
-  for (uint32_t i = 0; i < n; ++i) {
-    ASSERT_EQ(out[2ull * i], want[i].first) << "key at " << i;
-    ASSERT_EQ(out[2ull * i + 1], want[i].second) << "index at " << i << " (ties broken by index)";
-    ASSERT_FALSE(seen[out[2ull * i + 1]]);
-    seen[out[2ull * i + 1]] = true;
-  }
-  // The padding: sorted last by the bitonic sort, untouched by the others, so the same bits.
-  for (uint32_t i = n; i < grid.padded(); ++i) {
-    ASSERT_EQ(out[2ull * i], gpu::KEY_OUTSIDE) << "padding at " << i;
-    ASSERT_EQ(out[2ull * i + 1], i) << "padding at " << i;
-  }
+  ASSERT_NO_FATAL_FAILURE(test::check_grid_sort_matches_std_sort(ctx(), grid, keys));
   }
 }
 
@@ -101,23 +77,9 @@ TEST_F(GpuTest, RadixAndBitonicSortCellsOfAnyOccupancyWithOutsideKeys) {
   for (GridSort method : {GridSort::bitonic, GridSort::radix}) {
     SCOPED_TRACE(sort_name(method));
     NeighbourGrid grid(ctx(), n, cells, method, "t_");
-    std::vector<uint32_t> flat(2ull * grid.padded(), gpu::KEY_OUTSIDE);
-    for (uint32_t i = 0; i < grid.padded(); ++i) flat[2ull * i + 1] = i;
-    for (uint32_t i = 0; i < n; ++i) flat[2ull * i] = pairs[i].first;
-    grid.pairs().upload(flat.data(), flat.size() * 4);
-    gpu::Bindings set(ctx());
-    grid.bind(set);
-    gpu::Stream s(ctx());
-    s.begin();
-    grid.record_sort(s, set);
-    s.submit_and_wait();
-    auto out = grid.pairs().read<uint32_t>(2ull * n);
-    auto want = pairs;
-    std::sort(want.begin(), want.end());
-    for (uint32_t i = 0; i < n; ++i) {
-      ASSERT_EQ(out[2ull * i], want[i].first) << "key at " << i;
-      ASSERT_EQ(out[2ull * i + 1], want[i].second) << "index at " << i;
-    }
+    std::vector<uint32_t> keys(n);
+    for (uint32_t i = 0; i < n; ++i) keys[i] = pairs[i].first;
+    ASSERT_NO_FATAL_FAILURE(test::check_grid_sort_matches_std_sort(ctx(), grid, keys));
   }
 }
 

@@ -19,7 +19,9 @@
 #include "io/run_dir.h"
 #include "io/scene.h"
 #include "tests/support/gpu_test.h"
+#include "tests/support/oracle_inputs.h"
 #include "tests/support/paper_kernels.h"
+#include "tests/support/resumed_run.h"
 #include "tools/app/run.h"
 
 using namespace vksph;
@@ -178,28 +180,10 @@ Scene oracle_scene(int dim, Precision prec, bool walls, bool periodic, Vec3 offs
   return s;
 }
 
-// n particles: a jittered, compressed lattice in the fluid box, or all inside one grid cell.
-ParticleSet cloud(const Model& m, uint32_t n, bool one_cell, uint32_t seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(0, 1);
-  ParticleSet ps;
-  const double dx = m.spacing;
-  const Vec3 lo = m.scene.domain.min;
-  for (uint32_t k = 0; k < n; ++k) {
-    Vec3 x{};
-    if (one_cell) {
-      for (int a = 0; a < m.dimension; ++a) x[a] = lo[a] + 0.081 + 0.035 * u(rng);  // the cell [0.08, 0.12)
-    } else {
-      uint32_t side = m.dimension == 3 ? 7 : 17;
-      uint32_t i = k % side, j = (k / side) % side, l = k / (side * side);
-      x = {lo[0] + (0.5 + i) * 0.9 * dx, lo[1] + (0.5 + j) * 0.9 * dx, m.dimension == 3 ? lo[2] + (0.5 + l) * 0.9 * dx : 0.0};
-      for (int a = 0; a < m.dimension; ++a) x[a] += 0.3 * dx * (u(rng) - 0.5);
-    }
-    ps.position.push_back(x);
-    ps.velocity.push_back({u(rng) - 0.5, u(rng) - 0.5, m.dimension == 3 ? u(rng) - 0.5 : 0.0});
-  }
-  return ps;
-}
+// n particles: a jittered, compressed lattice in the fluid box, or all inside one grid cell
+// (the cell [0.08, 0.12)).
+const test::CloudShape kCloud{.row = 17, .pitch = 0.9, .jitter = 0.3, .cell_offset = 0.081, .cell_width = 0.035,
+                              .speed = {1.0, 1.0, 1.0}};
 
 // What every probe of oracle_scene should read, per column of probes.csv.
 std::vector<double> expected(const Scene& s, const Oracle& o) {
@@ -250,7 +234,7 @@ TEST_F(GpuTest, ProbePassesMatchTheBruteForceOracle) {
             Scene s = oracle_scene(dim, prec, walls, periodic, offset, solver);
             Model m = make_model(s);
             // PCISPH steps the scene's own lattice (a compressed random cloud would blow up in one step)
-            ParticleSet ps = std::string(solver) == "pcisph" ? make_fluid(m) : cloud(m, n, one_cell, 13 * n + uint32_t(dim));
+            ParticleSet ps = std::string(solver) == "pcisph" ? make_fluid(m) : test::oracle_cloud(m, n, one_cell, 13 * n + uint32_t(dim), kCloud);
             if (std::string(solver) == "pcisph")
               for (auto& v : ps.velocity) v = {0.1, -0.2, 0.0};
             Simulation sim(ctx(), m, false, &ps);
@@ -449,25 +433,13 @@ TEST_F(GpuTest, ProbeRingReadInBatchesGivesTheSameRows) {
 // as a straight run: no gap, no duplicate row. Two probes at different rates leave nan in the other's
 // rows.
 TEST(ProbeSampling, ResumeContinuesProbesCsvWithoutGapOrDuplicate) {
-  const std::string base = test::temp_dir("probe_resume");
-  RunOptions straight;
-  straight.scene = sampling_scene({"probe[0].every=0.0007", "probe[1].every=0.003", "probe[2].every=0.003", "simulation.solver=\"pcisph\""});
-  straight.out_dir = base + "/straight";
-  RunResult a = run_simulation(straight);
-  ASSERT_EQ(a.exit_code, 0) << a.message;
-  RunOptions first = straight;
-  first.out_dir = base + "/resumed";
-  first.max_steps = a.steps / 2 + 1;
-  RunResult b1 = run_simulation(first);
-  ASSERT_EQ(b1.status, "interrupted") << b1.message;
-  RunOptions second = first;
-  second.max_steps = 0;
-  second.resume = true;
-  RunResult b2 = run_simulation(second);
-  ASSERT_EQ(b2.exit_code, 0) << b2.message;
-  const std::string want = read_text(straight.out_dir + "/probes.csv");
-  EXPECT_EQ(read_text(first.out_dir + "/probes.csv"), want);
-  auto rows = test::read_csv_rows(straight.out_dir + "/probes.csv");
+  test::StraightAndResumed r;
+  ASSERT_NO_FATAL_FAILURE(test::run_straight_and_resumed(
+      sampling_scene({"probe[0].every=0.0007", "probe[1].every=0.003", "probe[2].every=0.003", "simulation.solver=\"pcisph\""}),
+      test::temp_dir("probe_resume"), r));
+  const std::string want = read_text(r.straight_dir + "/probes.csv");
+  EXPECT_EQ(read_text(r.resumed_dir + "/probes.csv"), want);
+  auto rows = test::read_csv_rows(r.straight_dir + "/probes.csv");
   // t = 0.0007 k (143 of them up to 0.1) and 0.003 k (34), 0 and 0.021, 0.042, ... shared
   EXPECT_EQ(rows.size(), 1u + 143u + 34u - 5u);
   EXPECT_EQ(rows[2][2], "nan");

@@ -8,12 +8,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <random>
 
 #include "engine/model.h"
 #include "engine/particles.h"
 #include "engine/simulation.h"
 #include "tests/support/gpu_test.h"
+#include "tests/support/oracle_inputs.h"
 #include "tests/support/paper_kernels.h"
 
 using namespace vksph;
@@ -45,35 +45,10 @@ Scene shift_scene(int dim, Precision prec, Walls walls, double offset) {
   return s;
 }
 
-// n particles: a jittered lattice filling the domain's lower part up to a free surface (wrapping
-// across the periodic axes), or all inside one grid cell; random velocities.
-ParticleSet cloud(const Model& m, uint32_t n, bool one_cell, uint32_t seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(0, 1);
-  ParticleSet ps;
-  const double dx = m.spacing;
-  const Vec3& lo = m.scene.domain.min;
-  // 2D: rows of 24 (the domain's width, so the lattice wraps across a periodic x); 3D: a cube of side 7
-  const uint32_t side = m.dimension == 2 ? 24 : 7;
-  for (uint32_t k = 0; k < n; ++k) {
-    Vec3 x{};
-    if (one_cell) {
-      for (int a = 0; a < m.dimension; ++a) x[a] = lo[a] + 0.2 + 0.8 * dx * u(rng);
-    } else {
-      uint32_t i = k % side, j = (k / side) % side, l = k / (side * side);
-      if (m.dimension == 2) j = k / side, l = 0;
-      x = {lo[0] + (0.5 + i) * dx, lo[1] + (0.5 + j) * dx, m.dimension == 3 ? lo[2] + (0.5 + l) * dx : 0.0};
-      for (int a = 0; a < m.dimension; ++a) x[a] += 0.3 * dx * (u(rng) - 0.5);
-      // across a periodic x: columns 0.95 dx apart from just inside the lower face, so the first column
-      // has a wider gap behind the face than inside and its shifts point out through the face and wrap
-      if (m.scene.domain.periodic[0] && m.dimension == 2)
-        x[0] = lo[0] + 0.95 * i * dx + (i == 0 ? 0.004 * dx * u(rng) : 0.3 * dx * (u(rng) - 0.5));
-    }
-    ps.position.push_back(x);
-    ps.velocity.push_back({0.6 * (u(rng) - 0.5), 0.6 * (u(rng) - 0.5), m.dimension == 3 ? 0.6 * (u(rng) - 0.5) : 0.0});
-  }
-  return ps;
-}
+// n particles: a jittered lattice filling the domain's lower part up to a free surface (rows of 24 in
+// 2D, the domain's width, so the lattice wraps across a periodic x, with a wider gap behind the
+// periodic face), or all inside one grid cell; random velocities.
+const test::CloudShape kCloud{.row = 24, .jitter = 0.3, .speed = {0.6, 0.6, 0.6}, .gap_at_periodic_face = true};
 
 Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
 double dot3(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
@@ -168,25 +143,6 @@ Expected oracle(const Model& m, const std::vector<Vec3>& x, const std::vector<Ve
   return e;
 }
 
-std::vector<double> reals(const gpu::Buffer& b, size_t n, bool fp64) {
-  std::vector<double> out(n);
-  if (fp64) {
-    auto r = b.read<double>(n);
-    std::copy(r.begin(), r.end(), out.begin());
-  } else {
-    auto r = b.read<float>(n);
-    std::copy(r.begin(), r.end(), out.begin());
-  }
-  return out;
-}
-
-std::vector<Vec3> vec3s(const gpu::Buffer& b, size_t n, bool fp64) {
-  auto r = reals(b, 4 * n, fp64);
-  std::vector<Vec3> out(n);
-  for (size_t i = 0; i < n; ++i) out[i] = {r[4 * i], r[4 * i + 1], r[4 * i + 2]};
-  return out;
-}
-
 }  // namespace
 
 TEST_F(GpuTest, FickianShiftMatchesTheOracle) {
@@ -200,16 +156,16 @@ TEST_F(GpuTest, FickianShiftMatchesTheOracle) {
           if (prec == Precision::float64 && !ctx().info().float64) continue;
           const bool fp64 = prec == Precision::float64;
           Model m = make_model(shift_scene(dim, prec, walls, offset));
-          ParticleSet ps = cloud(m, n, one_cell, 13 * n + dim + 7 * int(walls));
+          ParticleSet ps = test::oracle_cloud(m, n, one_cell, 13 * n + dim + 7 * int(walls), kCloud);
           Simulation sim(ctx(), m, false, &ps);
           sim.initialize();
           const std::string what = std::to_string(dim) + "D " + (fp64 ? "f64 " : "f32 ") +
                                    (walls == Walls::particles ? "walls " : walls == Walls::reflect ? "reflect " : "periodic ") +
                                    std::to_string(n) + (one_cell ? " in one cell" : "");
           // the sorted state the step's dynamics left, and a step size that makes some shifts hit the cap
-          auto x0 = vec3s(sim.fluid_buffers().position, n, fp64);
-          auto v0 = vec3s(sim.fluid_buffers().velocity, n, fp64);
-          auto rho = reals(sim.fields()["density"], n, fp64);
+          auto x0 = test::read_vec3s(sim.fluid_buffers().position, n, fp64);
+          auto v0 = test::read_vec3s(sim.fluid_buffers().velocity, n, fp64);
+          auto rho = test::read_reals(sim.fields()["density"], n, fp64);
           std::vector<Vec3> wall;
           if (walls != Walls::reflect)
             for (const auto& b : make_boundary(m).position) wall.push_back(b);
@@ -217,9 +173,9 @@ TEST_F(GpuTest, FickianShiftMatchesTheOracle) {
           Expected e = oracle(m, x0, v0, rho, wall, dt);
           sim.shift(dt);
           ASSERT_EQ(sim.stats().bad_pass, 0u) << what;
-          auto x1 = vec3s(sim.fluid_buffers().position, n, fp64);
-          auto v1 = vec3s(sim.fluid_buffers().velocity, n, fp64);
-          auto flags = reals(sim.fields()["shift"], 4 * n, fp64);
+          auto x1 = test::read_vec3s(sim.fluid_buffers().position, n, fp64);
+          auto v1 = test::read_vec3s(sim.fluid_buffers().velocity, n, fp64);
+          auto flags = test::read_reals(sim.fields()["shift"], 4 * n, fp64);
           const double xtol = fp64 ? 1e-11 : 3e-6, vtol = fp64 ? 1e-10 : 2e-5;
           for (size_t i = 0; i < n; ++i) {
             if (e.margin[i] < (fp64 ? 1e-9 : 1e-4)) continue;  // at the threshold: either side is right
@@ -269,11 +225,11 @@ TEST_F(GpuTest, AFullPeriodicLatticeIsNotShifted) {
     sim.initialize();
     const bool fp64 = s.simulation.precision == Precision::float64;
     const uint32_t n = sim.fluid_count();
-    auto x0 = vec3s(sim.fluid_buffers().position, n, fp64);
+    auto x0 = test::read_vec3s(sim.fluid_buffers().position, n, fp64);
     sim.shift(0.05);
-    auto x1 = vec3s(sim.fluid_buffers().position, n, fp64);
-    auto v1 = vec3s(sim.fluid_buffers().velocity, n, fp64);
-    auto flags = reals(sim.fields()["shift"], 4 * n, fp64);
+    auto x1 = test::read_vec3s(sim.fluid_buffers().position, n, fp64);
+    auto v1 = test::read_vec3s(sim.fluid_buffers().velocity, n, fp64);
+    auto flags = test::read_reals(sim.fields()["shift"], 4 * n, fp64);
     const double tol = fp64 ? 1e-12 : 1e-6;
     for (uint32_t i = 0; i < n; ++i) {
       for (int a = 0; a < dim; ++a) {

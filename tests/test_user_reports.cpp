@@ -16,6 +16,7 @@
 #include "io/run_dir.h"
 #include "io/scene.h"
 #include "tests/support/gpu_test.h"
+#include "tests/support/resumed_run.h"
 #include "tools/app/run.h"
 
 using namespace vksph;
@@ -132,31 +133,18 @@ TEST(UserReports, ReplacedRunAndHeartbeatOffATerminal) {
 // extra frame is replaced on resume), and its log has the same times.
 TEST(UserReports, ResumedRunKeepsFrameNumbersOnTheOutputGrid) {
   Scene scene = io::load_scene_file(source_path(kTiny2d), {"simulation.end_time=0.05", "output.checkpoint_every=0.01"});
-  std::string base = temp_dir("reports_resume_grid");
-  RunOptions straight;
-  straight.scene = scene;
-  straight.out_dir = base + "/straight";
-  RunResult a = run_simulation(straight);
-  ASSERT_EQ(a.exit_code, 0) << a.message;
-  RunOptions first = straight;
-  first.out_dir = base + "/resumed";
-  first.max_steps = a.steps / 2 + 1;
-  RunResult b1 = run_simulation(first);
-  ASSERT_EQ(b1.status, "interrupted") << b1.message;
-  RunOptions second = first;
-  second.max_steps = 0;
-  second.resume = true;
-  ASSERT_EQ(run_simulation(second).exit_code, 0);
-  auto ea = io::PvdSeries::read_pvd(straight.out_dir + "/particles.pvd");
-  auto eb = io::PvdSeries::read_pvd(first.out_dir + "/particles.pvd");
+  vksph::test::StraightAndResumed r;
+  ASSERT_NO_FATAL_FAILURE(vksph::test::run_straight_and_resumed(scene, temp_dir("reports_resume_grid"), r));
+  auto ea = io::PvdSeries::read_pvd(r.straight_dir + "/particles.pvd");
+  auto eb = io::PvdSeries::read_pvd(r.resumed_dir + "/particles.pvd");
   ASSERT_EQ(ea.size(), eb.size());
   for (size_t i = 0; i < ea.size(); ++i) {
     EXPECT_EQ(ea[i].time, eb[i].time) << i;
     EXPECT_EQ(ea[i].file, eb[i].file) << i;
   }
-  EXPECT_EQ(io::read_csv_columns(straight.out_dir + "/log.csv")["t"], io::read_csv_columns(first.out_dir + "/log.csv")["t"]);
+  EXPECT_EQ(io::read_csv_columns(r.straight_dir + "/log.csv")["t"], io::read_csv_columns(r.resumed_dir + "/log.csv")["t"]);
   size_t vtus = 0;
-  for (const auto& e : fs::directory_iterator(first.out_dir + "/particles")) vtus += e.path().extension() == ".vtu";
+  for (const auto& e : fs::directory_iterator(r.resumed_dir + "/particles")) vtus += e.path().extension() == ".vtu";
   EXPECT_EQ(vtus, ea.size()) << "no stray frame file";
 }
 
