@@ -11,6 +11,7 @@
 #include "io/pvd.h"
 #include "io/scene.h"
 #include "tests/support/gpu_test.h"
+#include "tests/support/resumed_run.h"
 #include "tools/app/run.h"
 
 using namespace vksph;
@@ -30,35 +31,23 @@ void expect_resume_is_bitwise(const Case& c) {
   std::vector<std::string> keys = {"simulation.end_time=0.04", "output.every=0.01", "output.checkpoint_every=0.01"};
   keys.insert(keys.end(), c.keys.begin(), c.keys.end());
   Scene scene = io::load_scene_file(source_path("tests/scenes/tiny_2d.toml"), keys);
-  std::string base = temp_dir(std::string("resume_fields_") + c.name);
-  RunOptions straight;
-  straight.scene = scene;
-  straight.out_dir = base + "/straight";
-  RunResult a = run_simulation(straight);
-  ASSERT_EQ(a.exit_code, 0) << c.name << ": " << a.message;
-  RunOptions first = straight;
-  first.out_dir = base + "/resumed";
-  first.max_steps = a.steps / 2 + 1;
-  RunResult b1 = run_simulation(first);
-  ASSERT_EQ(b1.status, "interrupted") << c.name << ": " << b1.message;
-  RunOptions second = first;
-  second.max_steps = 0;
-  second.resume = true;
-  RunResult b2 = run_simulation(second);
-  ASSERT_EQ(b2.exit_code, 0) << c.name << ": " << b2.message;
-  EXPECT_TRUE(b2.warnings.empty() || b2.warnings.size() == a.warnings.size()) << c.name;
+  test::StraightAndResumed r;
+  ASSERT_NO_FATAL_FAILURE(test::run_straight_and_resumed(scene, temp_dir(std::string("resume_fields_") + c.name), r))
+      << c.name;
+  const std::string straight = r.straight_dir, resumed = r.resumed_dir;
 
-  auto ea = io::PvdSeries::read_pvd(straight.out_dir + "/particles.pvd");
-  auto eb = io::PvdSeries::read_pvd(first.out_dir + "/particles.pvd");
+  auto ea = io::PvdSeries::read_pvd(straight + "/particles.pvd");
+  auto eb = io::PvdSeries::read_pvd(resumed + "/particles.pvd");
   ASSERT_EQ(ea.size(), eb.size()) << c.name;
   for (size_t i = 0; i < ea.size(); ++i)
-    EXPECT_EQ(io::read_file(straight.out_dir + "/" + ea[i].file), io::read_file(first.out_dir + "/" + eb[i].file))
+    EXPECT_EQ(io::read_file(straight + "/" + ea[i].file), io::read_file(resumed + "/" + eb[i].file))
         << c.name << ": " << ea[i].file << " differs";
   // log.csv row for row, the wall-clock columns aside
   std::vector<std::string> wall;
-  for (const auto& column : test::split_csv_line(io::read_file(straight.out_dir + "/log.csv").substr(0, io::read_file(straight.out_dir + "/log.csv").find('\n'))))
+  const std::string log = io::read_file(straight + "/log.csv");
+  for (const auto& column : test::split_csv_line(log.substr(0, log.find('\n'))))
     if (column.find("wall") != std::string::npos) wall.push_back(column);
-  EXPECT_EQ(test::read_csv_rows(straight.out_dir + "/log.csv", wall), test::read_csv_rows(first.out_dir + "/log.csv", wall))
+  EXPECT_EQ(test::read_csv_rows(straight + "/log.csv", wall), test::read_csv_rows(resumed + "/log.csv", wall))
       << c.name << ": log.csv";
 }
 
