@@ -11,7 +11,10 @@ std::vector<FieldRow> continuity_fields() {
 }
 
 void record_density(const StepEnv& e, const gpu::StepPush& p) {
-  if (e.model.scene.fluid.density == DensityMode::summation || (p.flags & gpu::FLAG_EOS_PRESSURE)) {
+  // frame 0 sums it; a resumed set-up (dt = 0) keeps the checkpoint's: p = EOS(rho), the forces
+  // are the straight run's after that step
+  const bool frame0 = (p.flags & gpu::FLAG_EOS_PRESSURE) && !e.resumed;
+  if (e.model.scene.fluid.density == DensityMode::summation || frame0) {
     e.dispatch("compute_density", p, e.fluid_count);      // rho = sum m W, p = EOS(rho)
     return;
   }

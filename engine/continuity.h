@@ -13,7 +13,8 @@ namespace vksph {
 std::vector<FieldRow> continuity_fields();
 
 // The density pass of a step, right after the grid is built: compute_density (summation, and always
-// at frame 0, p.flags has FLAG_EOS_PRESSURE), or reorder_density + continuity_density.
+// at frame 0, p.flags has FLAG_EOS_PRESSURE), or reorder_density + continuity_density (every step,
+// and a resumed set-up, where dt = 0 keeps the checkpoint's density).
 void record_density(const StepEnv& e, const gpu::StepPush& p);
 
 template <class P>

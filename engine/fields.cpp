@@ -2,6 +2,7 @@
 
 #include <cstring>
 #include <stdexcept>
+#include <string>
 
 namespace vksph {
 
@@ -33,12 +34,12 @@ std::vector<FieldRow> shared_fields() {
 FieldStore::FieldStore(gpu::Context& ctx, const Model& m, std::vector<FieldRow> rows, uint32_t fluid,
                        uint32_t boundary) {
   const uint64_t real = m.scene.simulation.precision == Precision::float64 ? 8 : 4;
-  real_bytes_ = real;
   for (auto& r : rows) {
     if (r.exists && !r.exists({m, fluid, boundary})) continue;
     if (r.checkpointed && r.checkpointed({m, fluid, boundary})) checkpointed_.push_back(r.name);
-    const uint64_t element = element_bytes(r);
+    const uint64_t element = r.elem == Elem::u32 ? 4 : real * components_of(r.elem);
     uint64_t bytes = r.per == Per::fluid ? element * fluid : r.per == Per::boundary ? element * boundary : r.fixed_bytes;
+    bytes_[r.name] = bytes;
     auto sizing = r.per == Per::fluid ? gpu::Sizing::per_particle : gpu::Sizing::fixed;
     if (!buffers_.try_emplace(r.name, ctx, bytes, r.name, sizing).second)
       throw std::logic_error(std::string("field table: two rows named ") + r.name);
@@ -46,8 +47,10 @@ FieldStore::FieldStore(gpu::Context& ctx, const Model& m, std::vector<FieldRow> 
   }
 }
 
-uint64_t FieldStore::element_bytes(const FieldRow& r) const {
-  return r.elem == Elem::u32 ? 4 : real_bytes_ * components_of(r.elem);
+uint64_t FieldStore::bytes(std::string_view name) const {
+  auto it = bytes_.find(name);
+  if (it == bytes_.end()) throw std::logic_error("field table: no array " + std::string(name) + " in this run");
+  return it->second;
 }
 
 const FieldRow* FieldStore::row(std::string_view name) const {

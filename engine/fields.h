@@ -58,13 +58,13 @@ class FieldStore {
   const FieldRow* row(std::string_view name) const;
   // The rows a checkpoint keeps for this run (FieldRow::checkpointed), in table order.
   const std::vector<std::string>& checkpointed() const { return checkpointed_; }
-  // Bytes of one element of a row.
-  uint64_t element_bytes(const FieldRow& r) const;
+  // The array's bytes as the row asks for them (the buffer may be larger: allocations have a minimum).
+  uint64_t bytes(std::string_view name) const;
 
  private:
   std::vector<FieldRow> rows_;
   std::vector<std::string> checkpointed_;
-  uint64_t real_bytes_ = 4;
+  std::map<std::string, uint64_t, std::less<>> bytes_;
   std::map<std::string, gpu::Buffer, std::less<>> buffers_;
 };
 

@@ -228,7 +228,7 @@ Simulation::~Simulation() = default;
 
 StepEnv Simulation::env() {
   return {*ctx_, stream_, model_, cfg_, fluid_set_, fields_, grid_, fluid_,
-          fluid_count_, boundary_count_, partial_count_, real_bytes_, resuming_};
+          fluid_count_, boundary_count_, partial_count_, real_bytes_};
 }
 
 void Simulation::bind_fluid(gpu::Bindings& f) const {
@@ -355,16 +355,13 @@ void Simulation::set_state(const std::vector<Vec3>& position, const std::vector<
   gpu::StepPush p{};
   p.n = fluid_count_;
   p.flags = gpu::FLAG_EOS_PRESSURE;
-  // A resume puts the checkpointed fields back in the saved order (that of the positions above).
-  // A restored continuity density is not summed again: the setup advances it by dt = 0 (Push{}),
-  // so p = EOS(rho) and the forces are those the straight run had after that step.
-  resuming_ = saved != nullptr;
-  if (saved) {
+  // A resume puts the checkpointed fields back in the saved order (that of the positions above);
+  // the setup carries them through its sort (StepEnv::resumed).
+  StepEnv e = env();
+  e.resumed = saved != nullptr;
+  if (saved)
     for (const auto& [name, bytes] : *saved) fields_[name].upload(bytes.data(), bytes.size());
-    if (saved->count("density")) p.flags = 0;
-  }
-  solver_->record_setup(env(), p);
-  resuming_ = false;
+  solver_->record_setup(e, p);
   stream_.submit_and_wait();
   read_stats();
   setup_log_ = compact_pass_log(stream_.take_log());
@@ -717,7 +714,7 @@ std::optional<ParticleProbe> Simulation::find_particle(uint32_t id) const {
 Simulation::FieldState Simulation::checkpointed_fields() const {
   FieldState out;
   for (const auto& name : fields_.checkpointed())
-    out[name] = fields_[name].read<uint8_t>(fields_.element_bytes(*fields_.row(name)) * fluid_count_);
+    out[name] = fields_[name].read<uint8_t>(fields_.bytes(name));
   return out;
 }
 
@@ -741,7 +738,7 @@ std::vector<std::string> Simulation::restore_raw_state(const std::vector<uint8_t
       missing.push_back(name);
       continue;
     }
-    if (it->second.size() != fields_.element_bytes(*fields_.row(name)) * fluid_count_)
+    if (it->second.size() != fields_.bytes(name))
       throw std::runtime_error("checkpoint's " + name + " does not match the scene's particle count or precision");
     saved.insert(*it);
   }

@@ -182,7 +182,6 @@ class Simulation {
   StepStats stats_;
   bool timing_ = false;
   uint64_t timed_steps_ = 0;
-  bool resuming_ = false;  // set_state from a checkpoint (StepEnv::resumed)
   bool pressure_sort_stale_ = false;  // pressure is in the order before the last re-sort (traits)
   std::vector<std::string> setup_log_, step_log_, probe_log_;
 

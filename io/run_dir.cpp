@@ -20,6 +20,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// How a CsvLog prints a number (and so what a resume reads back).
+std::string csv_number(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
 bool is_vksph_output(const std::string& name) {
   static const char* const exact[] = {"particles", "particles.pvd", "log.csv", "probes.csv",
                                       "run.json",  "checkpoint",    "boundary.vtu", "bodies.csv"};
@@ -136,13 +143,9 @@ void CsvLog::append_rows(const std::vector<std::vector<double>>& rows) {
       throw std::invalid_argument(path_ + ": row has " + std::to_string(row.size()) + " values for " +
                                   std::to_string(columns_.size()) + " columns");
   if (rows.empty()) return;
-  char buf[40];
   for (const auto& row : rows) {
     std::vector<std::string> cells;
-    for (double v : row) {
-      std::snprintf(buf, sizeof buf, "%.9g", v);
-      cells.emplace_back(buf);
-    }
+    for (double v : row) cells.push_back(csv_number(v));
     cells_.push_back(std::move(cells));
     rows_.push_back(row);
   }
@@ -170,9 +173,7 @@ void CsvLog::write() const {
 }
 
 CsvLog CsvLog::resume(const std::string& path, double t, std::vector<std::string> text_columns, bool keep_row_at_t) {
-  char printed[40];
-  std::snprintf(printed, sizeof printed, "%.9g", t);
-  const double t_as_written = std::strtod(printed, nullptr);
+  const double t_as_written = std::strtod(csv_number(t).c_str(), nullptr);
   std::istringstream in(read_file(path));
   CsvLog log;
   log.path_ = path;

@@ -40,11 +40,7 @@ class Dfsph final : public Solver {
     const bool kept = e.resumed && settings_.warm_start;      // a checkpoint's warm start
     if (!kept) e.stream.fill(e.fields["dfsph_kappa_sum"], 0); // no kappa to warm-start from
     e.build_grid();                                           // hash, sort, ranges, reorder
-    if (kept) {                                               // the saved kappa follows the sort
-      e.dispatch("dfsph_reorder_kappa", p, e.fluid_count);
-      e.stream.copy(e.fields["dfsph_kappa_sum_sorted"], e.fields["dfsph_kappa_sum"],
-                    e.fields["dfsph_kappa_sum"].size());
-    }
+    if (kept) follow_sort(e, p);                              // the saved kappa follows the sort
     e.dispatch("compute_density", p, e.fluid_count);          // rho (and p = EOS(rho) for frame 0)
     e.dispatch("dfsph_compute_factor", p, e.fluid_count);     // alpha_i
     e.dispatch("compute_forces", p, e.fluid_count);           // viscosity, tension, gravity
@@ -53,9 +49,7 @@ class Dfsph final : public Solver {
 
   void record_dynamics(const StepEnv& e, const gpu::StepPush& p) override {
     e.build_grid();                                           // hash, sort, ranges, reorder
-    e.dispatch("dfsph_reorder_kappa", p, e.fluid_count);      // the warm start follows the sort
-    e.stream.copy(e.fields["dfsph_kappa_sum_sorted"], e.fields["dfsph_kappa_sum"],
-                  e.fields["dfsph_kappa_sum"].size());
+    follow_sort(e, p);                                        // the warm start follows the sort
     e.dispatch("compute_density", p, e.fluid_count);          // rho
     e.dispatch("dfsph_compute_factor", p, e.fluid_count);     // alpha_i
     if (settings_.divergence_solver)
@@ -117,6 +111,12 @@ class Dfsph final : public Solver {
     p.dfsph_divergence_eta = settings_.max_divergence_error;
     p.dfsph_min_iterations = uint32_t(std::max(settings_.min_iterations, 1));
     p.dfsph_max_iterations = uint32_t(std::max(settings_.max_iterations, settings_.min_iterations));
+  }
+
+  // The last step's kappa sum gathered into the order of the sort just built.
+  static void follow_sort(const StepEnv& e, const gpu::StepPush& p) {
+    e.dispatch("dfsph_reorder_kappa", p, e.fluid_count);
+    e.stream.copy(e.fields["dfsph_kappa_sum_sorted"], e.fields["dfsph_kappa_sum"], e.fields["dfsph_kappa_sum"].size());
   }
 
   // One of the two solvers (Bender & Koschier 2017, Alg. 2 and 3): the warm start applies half the

@@ -12,6 +12,7 @@
 #include <optional>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string_view>
 
 #include "engine/bodies.h"
 #include "engine/gpu/context.h"
@@ -77,6 +78,9 @@ int sanitize(io::Frame& f) {
 const char* precision_name(Precision p) { return p == Precision::float64 ? "float64" : "float32"; }
 
 // DIR/checkpoint/: the state a resumed run starts from.
+// Checkpoint blobs of the field table's checkpointed arrays: "field." + the field's name.
+constexpr std::string_view kFieldBlob = "field.";
+
 void write_checkpoint(const std::string& dir, const Scene& scene, const Simulation& sim, double last_dt,
                       uint64_t frame_index) {
   // the probes' sampling state: their rows up to this step are in probes.csv already
@@ -91,7 +95,7 @@ void write_checkpoint(const std::string& dir, const Scene& scene, const Simulati
   c.blobs["velocity"] = sim.raw_state("velocity");
   c.blobs["id"] = sim.raw_state("id");
   // evolved arrays positions do not determine (continuity density, DFSPH's warm start)
-  for (auto& [name, bytes] : sim.checkpointed_fields()) c.blobs["field." + name] = std::move(bytes);
+  for (auto& [name, bytes] : sim.checkpointed_fields()) c.blobs[std::string(kFieldBlob) + name] = std::move(bytes);
   if (!scene.probes.empty()) c.blobs["probes"] = sim.probe_state();
   if (!scene.domain.open.empty()) {  // what of the inactive particles left through open faces
     uint64_t n = sim.outflow();
@@ -323,7 +327,7 @@ RunResult run_simulation(const RunOptions& opt) {
     if (ckpt) {
       Simulation::FieldState fields;
       for (const auto& [name, bytes] : ckpt->blobs)
-        if (name.rfind("field.", 0) == 0) fields[name.substr(6)] = bytes;
+        if (name.starts_with(kFieldBlob)) fields[name.substr(kFieldBlob.size())] = bytes;
       auto missing = sim->restore_raw_state(ckpt->blobs.at("position"), ckpt->blobs.at("velocity"),
                                             ckpt->blobs.at("id"), fields);
       for (const auto& name : missing)
