@@ -38,7 +38,8 @@ FieldStore::FieldStore(gpu::Context& ctx, const Model& m, std::vector<FieldRow> 
     if (r.exists && !r.exists({m, fluid, boundary})) continue;
     if (r.checkpointed && r.checkpointed({m, fluid, boundary})) checkpointed_.push_back(r.name);
     const uint64_t element = r.elem == Elem::u32 ? 4 : real * components_of(r.elem);
-    uint64_t bytes = r.per == Per::fluid ? element * fluid : r.per == Per::boundary ? element * boundary : r.fixed_bytes;
+    const uint64_t per = element * r.repeat;
+    uint64_t bytes = r.per == Per::fluid ? per * fluid : r.per == Per::boundary ? per * boundary : r.fixed_bytes;
     bytes_[r.name] = bytes;
     auto sizing = r.per == Per::fluid ? gpu::Sizing::per_particle : gpu::Sizing::fixed;
     if (!buffers_.try_emplace(r.name, ctx, bytes, r.name, sizing).second)

@@ -38,6 +38,7 @@ struct FieldRow {
   // Evolved state that positions and velocities do not determine (continuity density, DFSPH's warm
   // start): a checkpoint keeps it and a resume puts it back (nullptr: never, it is recomputed).
   bool (*checkpointed)(const FieldScope&) = nullptr;
+  uint32_t repeat = 1;        // Per::fluid / Per::boundary: elements per particle
 };
 
 // The shared rows (engine/fields.cpp); solvers add theirs (Solver::fields).

@@ -297,6 +297,29 @@ Model make_model(const Scene& s) {
   for (const Body& b : s.bodies) m.bodies_move |= m.boundary_particles && b.moves();
   report_fill(s, m);
 
+  // The step's neighbour lists (issue #20): slots for 1.5 times the lattice points within the support
+  // radius (self and the shell at r = H included: a compressed lattice has them inside; walls continue
+  // the lattice), rounded up to 8; a particle with more neighbours reads the grid.
+  const auto lists = s.simulation.neighbour_lists;
+  m.neighbour_lists = lists == NeighbourLists::on ||
+                      (lists == NeighbourLists::automatic && solver_row(s.simulation.solver).traits.repeated_loops);
+  if (m.neighbour_lists) {
+    const int reach = static_cast<int>(std::ceil(s.fluid.support));
+    uint64_t inside = 0;
+    for (int z = d == 3 ? -reach : 0; z <= (d == 3 ? reach : 0); ++z)
+      for (int y = -reach; y <= reach; ++y)
+        for (int x = -reach; x <= reach; ++x)
+          inside += double(x * x + y * y + z * z) <= s.fluid.support * s.fluid.support;
+    const uint64_t slots = (3 * inside / 2 + 7) / 8 * 8;
+    if (slots > 4096 && lists == NeighbourLists::on)
+      fail(s, "simulation.neighbour_lists = \"on\": fluid.support " + num(s.fluid.support) + " spacings would need " +
+                  std::to_string(slots) + " list slots (4 bytes each) per fluid particle, more than 4096; set it to "
+                  "\"auto\" or \"off\"");
+    m.neighbour_capacity = static_cast<uint32_t>(slots);
+    // auto: a support that wide is a test of the extremes, not a production run; the grid serves it
+    if (lists == NeighbourLists::automatic && slots > 256) m.neighbour_lists = false, m.neighbour_capacity = 0;
+  }
+
   const auto& f = s.fluid;
   m.viscosity_pass = f.viscosity_model == ViscosityModel::artificial ? f.artificial_alpha > 0 : f.viscosity > 0;
   return m;

@@ -43,7 +43,10 @@ struct Model {
   bool clamp_pressure = true;  // p = max(p, 0) unless the domain is periodic on every axis
   bool boundary_particles = true;
   std::vector<std::vector<Vec3>> body_particles;  // per scene body: its boundary particles at rest
-  bool bodies_move = false;    // a [[body]] has a motion: its particles are moved and re-sorted every step
+  bool bodies_move = false;
+  // simulation.neighbour_lists: the step's neighbour lists, with this many slots per fluid particle
+  bool neighbour_lists = false;
+  uint32_t neighbour_capacity = 0;    // a [[body]] has a motion: its particles are moved and re-sorted every step
   std::vector<std::string> warnings;  // printed by vksph run and check (e.g. float32 far from the origin)
 };
 

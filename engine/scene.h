@@ -18,6 +18,7 @@ enum class SolverId : uint32_t {};
 enum class Kernel { cubic_spline, wendland_c2, muller2003 };
 enum class Precision { float32, float64 };
 enum class GridSort { bitonic, counting, radix };
+enum class NeighbourLists { automatic, on, off };  // simulation.neighbour_lists ("auto", "on", "off")
 enum class TimeStepMode { adaptive, fixed };
 enum class ViscosityModel { laminar, artificial, muller2003 };
 enum class Eos { tait, linear };
@@ -133,6 +134,7 @@ struct Scene {
     Vec3 gravity{0.0, -9.81, 0.0};   // [m/s^2]
     uint64_t seed = 0;
     GridSort grid_sort = GridSort::radix;
+    NeighbourLists neighbour_lists = NeighbourLists::automatic;
   } simulation;
 
   struct TimeStep {

@@ -24,6 +24,7 @@ void record_shifting(const StepEnv& e, const gpu::StepPush& p) {
   if (e.model.scene.fluid.shifting != Shifting::fickian) return;
   e.dispatch("compute_shift", p, e.fluid_count);  // dr = -D grad C (Lind 2012, Skillen 2013), dv
   e.dispatch("apply_shift", p, e.fluid_count);    // x += dr, v += dv, inside the domain
+  e.record_neighbour_lists();                      // the lists at the shifted positions, on the same grid
 }
 
 void record_transport_velocity(const StepEnv& e, const gpu::StepPush& p) {

@@ -90,6 +90,7 @@ PassConfig pass_config_of(const Model& m, const SolverTraits& t, const Solver& s
     cfg.spec.push_back({gpu::SPEC_WALL_FRICTION, 1u});
   for (const auto& c : solver.spec_constants()) cfg.spec.push_back(c);
   if (s.fluid.shifting == Shifting::transport_velocity) cfg.spec.push_back({gpu::SPEC_TRANSPORT_VELOCITY, 1u});
+  if (m.neighbour_lists) cfg.spec.push_back({gpu::SPEC_NEIGHBOUR_LISTS, 1u});
   return cfg;
 }
 
@@ -120,6 +121,19 @@ std::vector<FieldRow> field_rows(const Solver& solver, const Model& m) {
                     .fixed_bytes = motion * m.scene.bodies.size()});
   }
   for (auto& r : surface_tension_fields()) rows.push_back(r);
+  // simulation.neighbour_lists (shaders/glsl/neighbour_lists.glsl); without them 16-byte stand-ins at
+  // the two bindings the loops declare but do not reach under SPEC_NEIGHBOUR_LISTS = 0
+  if (m.neighbour_lists) {
+    rows.push_back({.name = "step_neighbours", .elem = Elem::u32, .binding = gpu::B_STEP_NEIGHBOURS,
+                    .repeat = m.neighbour_capacity});
+    rows.push_back({.name = "step_neighbour_count", .elem = Elem::u32, .binding = gpu::B_STEP_NEIGHBOUR_COUNT,
+                    .repeat = 2});
+  } else {
+    rows.push_back({.name = "step_neighbours_unused", .per = Per::fixed, .binding = gpu::B_STEP_NEIGHBOURS,
+                    .fixed_bytes = 16});
+    rows.push_back({.name = "step_neighbour_count_unused", .per = Per::fixed,
+                    .binding = gpu::B_STEP_NEIGHBOUR_COUNT, .fixed_bytes = 16});
+  }
   return rows;
 }
 
@@ -341,6 +355,27 @@ std::vector<std::vector<uint32_t>> Simulation::neighbour_lists(uint32_t max_per_
   return out;
 }
 
+std::vector<Simulation::StepNeighbours> Simulation::step_neighbour_lists() const {
+  if (!model_.neighbour_lists) throw std::logic_error("step_neighbour_lists: simulation.neighbour_lists is off");
+  const uint32_t n = fluid_count_, K = model_.neighbour_capacity;
+  std::vector<StepNeighbours> out(n);
+  if (n == 0) return out;
+  auto ids = fluid_.id.read<uint32_t>(n);
+  auto bids = boundary_count_ ? boundary_.id.read<uint32_t>(boundary_count_) : std::vector<uint32_t>{};
+  auto list = fields_["step_neighbours"].read<uint32_t>(uint64_t(K) * n);
+  auto count = fields_["step_neighbour_count"].read<uint32_t>(2ull * n);
+  for (uint32_t i = 0; i < n; ++i) {
+    StepNeighbours& o = out[ids[i]];
+    o.fluid_count = count[2ull * i], o.boundary_count = count[2ull * i + 1];
+    for (uint32_t k = 0; k < std::min(o.fluid_count + o.boundary_count, K); ++k) {
+      uint32_t j = list[uint64_t(i) * K + k];
+      if (k < o.fluid_count) o.fluid.push_back(ids.at(j));
+      else o.boundary.push_back(bids.at(j));
+    }
+  }
+  return out;
+}
+
 void Simulation::upload_params() {
   const Scene& s = model_.scene;
   auto fill = [&](auto& p, auto to4) {
@@ -369,6 +404,7 @@ void Simulation::upload_params() {
     p.cell_count = model_.cell_count;
     p.fluid_count = fluid_count_;
     p.boundary_count = boundary_count_;
+    p.neighbour_capacity = model_.neighbour_capacity;
     solver_->fill_params(p);
     fill_shifting_params(p, model_);
     fill_continuity_params(p, model_);

@@ -146,6 +146,14 @@ class Simulation {
   // Stable ids of the neighbours of every particle (by stable id), through the GPU grid;
   // a list longer than max_per_particle ends with UINT32_MAX.
   std::vector<std::vector<uint32_t>> neighbour_lists(uint32_t max_per_particle) const;
+  // simulation.neighbour_lists: the step's lists as build_neighbour_lists left them, per stable id:
+  // fluid neighbours (stable ids, self included) and boundary neighbours (make_boundary indices), in
+  // list order, the slots a particle has; the counts it wrote (their sum above the capacity: the grid serves it).
+  struct StepNeighbours {
+    std::vector<uint32_t> fluid, boundary;
+    uint32_t fluid_count = 0, boundary_count = 0;
+  };
+  std::vector<StepNeighbours> step_neighbour_lists() const;
   const std::map<std::string, double>& pass_ms() const;
   // Mean GPU milliseconds per step for each pass, over the timed steps (every 8th).
   std::map<std::string, double> pass_ms_per_step() const;

@@ -21,13 +21,14 @@ const SolverRow kRegistry[] = {
      "predictive-corrective incompressible SPH (settings in [pcisph]; no acoustic time-step limit, the pressure "
      "comes from its loop, not from the equation of state)",
      SolverTraits{.eos_pressure = false, .pressure_force = false, .wall_density_own = false, .acoustic_dt = false,
-                  .compressed_start = false, .pressure_before_sort = true},
+                  .compressed_start = false, .pressure_before_sort = true, .repeated_loops = true},
      make_pcisph},
     {"dfsph", "Bender & Koschier 2015, 2017",
      "divergence-free SPH: a constant-density and a divergence-free solver on the velocities (settings in "
      "[dfsph]; steps at the velocity CFL limit, no acoustic limit)",
      SolverTraits{.eos_pressure = false, .pressure_force = false, .wall_density_own = false, .acoustic_dt = false,
-                  .compressed_start = false, .pressure_before_sort = true, .integrate_acceleration = false},
+                  .compressed_start = false, .pressure_before_sort = true, .integrate_acceleration = false,
+                  .repeated_loops = true},
      make_dfsph},
 };
 
@@ -79,7 +80,17 @@ void StepEnv::dispatch_groups(std::string_view pass, const gpu::StepPush& p, uin
   stream.dispatch_groups(ctx.pipeline(pass, cfg.fp64, cfg.spec), fluid_set, p, groups);
 }
 
-void StepEnv::build_grid() const { grid.record_build(stream, fluid_set, cfg, particles, 4 * real_bytes); }
+void StepEnv::build_grid() const {
+  grid.record_build(stream, fluid_set, cfg, particles, 4 * real_bytes);
+  record_neighbour_lists();
+}
+
+void StepEnv::record_neighbour_lists() const {
+  if (!model.neighbour_lists) return;
+  gpu::StepPush p{};
+  p.n = fluid_count;
+  dispatch("build_neighbour_lists", p, fluid_count);  // each fluid particle's neighbours, once a step
+}
 
 void StepEnv::record_stats(const gpu::StepPush& p) const {
   dispatch("reduce_stats", p, fluid_count);

@@ -52,6 +52,9 @@ struct StepEnv {
   void dispatch_groups(std::string_view pass, const gpu::StepPush& p, uint32_t groups) const;
   // hash -> sort -> ranges -> reorder of the fluid (the seed lecture's arrays A, B, C)
   void build_grid() const;
+  // simulation.neighbour_lists: each fluid particle's neighbours through the grid just built, listed
+  // for the loops that run before the positions move (build_grid records it; again after a shift)
+  void record_neighbour_lists() const;
   // Where a solver's positions reach t + dt: the moving bodies go there too (nothing without them).
   void record_move_bodies() const {
     if (move_bodies) move_bodies();

@@ -231,6 +231,14 @@ std::vector<Key> build_keys() {
                                   "(stable LSD radix sort, any cell occupancy), bitonic (the reference, pads to "
                                   "a power of two), counting (atomic histogram; ranks a cell at its count "
                                   "squared, up to 65 535 particles in one cell on lavapipe)"}));
+  k.push_back(key("simulation", "neighbour_lists", AT(s.simulation.neighbour_lists),
+                  {.allowed = {"auto", "on", "off"},
+                   .description = "per-step neighbour lists: after the grid is built, each fluid particle's "
+                                  "neighbours are listed once and the loops that run before the particles move "
+                                  "read the list instead of the 3^d grid cells, with the same sums bit for bit; "
+                                  "auto: on for the iterative solvers (pcisph, dfsph), whose loops run many times "
+                                  "a step, off for wcsph; costs 4 bytes per slot, 1.5 times the lattice's "
+                                  "neighbours per fluid particle (docs/BENCHMARKS.md)"}));
   // [time_step]
   k.push_back(key("time_step", "mode", AT(s.time_step.mode),
                   {.allowed = {"adaptive", "fixed"},

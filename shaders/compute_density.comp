@@ -8,6 +8,7 @@
 // (PCISPH, DFSPH) it stands in for rho0, as the solver's predicted density does.
 #include "shaders/glsl/common.glsl"
 #include "shaders/glsl/particles.glsl"
+#include "shaders/glsl/neighbour_lists.glsl"
 
 layout(std430, binding = B_POSITION) readonly buffer Pos { real4 position[]; };
 layout(std430, binding = B_ID) readonly buffer Ids { uint id[]; };
@@ -31,17 +32,17 @@ void main() {
     return;
   }
   precise real rho = 0.0;
-  NEIGHBOUR_LOOP_BEGIN(xi.xyz, position, cell_start, cell_end)
+  PARTICLE_NEIGHBOUR_LOOP_BEGIN(i, 0u, xi.xyz, position, cell_start, cell_end)
     rho += P.mass * kernel_w(sqrt(r2));
-  NEIGHBOUR_LOOP_END
+  PARTICLE_NEIGHBOUR_LOOP_END
   if (BOUNDARY == BOUNDARY_PARTICLES && P.boundary_count > 0u) {
     // own field: sum_b rho_b W (rho_b already bounded), then V_b times it; rest: sum_b W, then rho0 V_b times it
     const bool own = WALL_DENSITY == WALL_DENSITY_OWN;
     precise real rho_w = 0.0;
-    NEIGHBOUR_LOOP_BEGIN(xi.xyz, boundary_position, boundary_cell_start, boundary_cell_end)
+    PARTICLE_NEIGHBOUR_LOOP_BEGIN(i, 1u, xi.xyz, boundary_position, boundary_cell_start, boundary_cell_end)
       real w = kernel_w(sqrt(r2));
       rho_w += own ? boundary_pressure[j].x * w : w;
-    NEIGHBOUR_LOOP_END
+    PARTICLE_NEIGHBOUR_LOOP_END
     rho += (own ? 1.0 : P.rest_density) * P.boundary_volume * rho_w;
   }
   real p = pressure_of(rho);

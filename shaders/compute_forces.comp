@@ -11,6 +11,7 @@
 // stress of Adami et al. 2013 (shaders/glsl/transport_velocity.glsl).
 #include "shaders/glsl/common.glsl"
 #include "shaders/glsl/particles.glsl"
+#include "shaders/glsl/neighbour_lists.glsl"
 #include "shaders/glsl/transport_velocity.glsl"
 
 layout(std430, binding = B_POSITION) readonly buffer Pos { real4 position[]; };
@@ -79,7 +80,7 @@ void main() {
   precise real3 a_v = real3(0.0);
   real3 di = real3(0.0);  // v~ - v
   if (TRANSPORT_VELOCITY == 1u) di = transport_offset(i);
-  NEIGHBOUR_LOOP_BEGIN(xi.xyz, position, cell_start, cell_end)
+  PARTICLE_NEIGHBOUR_LOOP_BEGIN(i, 0u, xi.xyz, position, cell_start, cell_end)
     if (j != i) {
       real rlen = sqrt(r2);
       real rhoj = density[j];
@@ -88,12 +89,12 @@ void main() {
       if (SURFACE_TENSION == 1u) a_v -= P.surface_tension * (P.mass / rhoj) * kernel_w(rlen) * r;
       if (TRANSPORT_VELOCITY == 1u) a_v += transport_stress(j, kernel_grad(r, rlen), rhoi, vi, di, rhoj, velocity[j].xyz);
     }
-  NEIGHBOUR_LOOP_END
+  PARTICLE_NEIGHBOUR_LOOP_END
   if (BOUNDARY == BOUNDARY_PARTICLES && P.boundary_count > 0u) {
     // psi = rho0 V_b; p_b / rho_b^2 is the wall's own pressure field (compute_wall_pressure): the
     // gradient of the Lagrangian with the wall's internal energy, so the pair conserves energy
     real psi = P.rest_density * P.boundary_volume;
-    NEIGHBOUR_LOOP_BEGIN(xi.xyz, boundary_position, boundary_cell_start, boundary_cell_end)
+    PARTICLE_NEIGHBOUR_LOOP_BEGIN(i, 1u, xi.xyz, boundary_position, boundary_cell_start, boundary_cell_end)
       real rlen = sqrt(r2);
       real3 vb = real3(0.0);  // a moving body's velocity (walls: 0); a branch, not a select: unbound otherwise
       if (BODIES_MOVE == 1u) vb = boundary_velocity[j].xyz;
@@ -103,7 +104,7 @@ void main() {
       // artificial viscosity with the wall as fluid of mass psi at rho0 (Akinci et al. 2012, eq. 11)
       if (VISCOSITY == VISCOSITY_ARTIFICIAL && WALL_FRICTION == 1u) a_v += viscous(r, rlen, vi - vb, psi, rhoi, P.rest_density);
       if (TRANSPORT_VELOCITY == 1u) a_v += transport_stress_wall(kernel_grad(r, rlen), rhoi, vi, di);
-    NEIGHBOUR_LOOP_END
+    PARTICLE_NEIGHBOUR_LOOP_END
   }
   real3 a = P.gravity.xyz + a_p + a_v;
   if (DIMENSION == 2u) a.z = 0.0;

@@ -10,6 +10,7 @@
 // runs to the end). Under-estimating alpha only under-relaxes those particles' iterations.
 #include "shaders/glsl/common.glsl"
 #include "shaders/glsl/particles.glsl"
+#include "shaders/glsl/neighbour_lists.glsl"
 
 layout(std430, binding = B_POSITION) readonly buffer Pos { real4 position[]; };
 layout(std430, binding = B_DENSITY) readonly buffer Dens { real density[]; };
@@ -32,19 +33,19 @@ void main() {
   }
   precise real3 sum_grad = real3(0.0);
   precise real sum_grad2 = 0.0;
-  NEIGHBOUR_LOOP_BEGIN(xi.xyz, position, cell_start, cell_end)
+  PARTICLE_NEIGHBOUR_LOOP_BEGIN(i, 0u, xi.xyz, position, cell_start, cell_end)
     if (j != i) {
       real3 g = P.mass * kernel_grad(r, sqrt(r2));
       sum_grad += g;
       sum_grad2 += dot(g, g);
     }
-  NEIGHBOUR_LOOP_END
+  PARTICLE_NEIGHBOUR_LOOP_END
   precise real3 wall_grad = real3(0.0);
   if (BOUNDARY == BOUNDARY_PARTICLES && P.boundary_count > 0u) {
     real psi = P.rest_density * P.boundary_volume;
-    NEIGHBOUR_LOOP_BEGIN(xi.xyz, boundary_position, boundary_cell_start, boundary_cell_end)
+    PARTICLE_NEIGHBOUR_LOOP_BEGIN(i, 1u, xi.xyz, boundary_position, boundary_cell_start, boundary_cell_end)
       wall_grad += psi * kernel_grad(r, sqrt(r2));
-    NEIGHBOUR_LOOP_END
+    PARTICLE_NEIGHBOUR_LOOP_END
   }
   // i's own velocity change and its density both follow F + B; its neighbours' follow m_j grad W_ij
   real3 grad_i = sum_grad + wall_grad;

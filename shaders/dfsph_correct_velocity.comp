@@ -8,6 +8,7 @@
 // constant-density solver's sum gives the pressure a frame shows, p_i = rho_i sum kappa.
 #include "shaders/glsl/common.glsl"
 #include "shaders/glsl/particles.glsl"
+#include "shaders/glsl/neighbour_lists.glsl"
 
 layout(std430, binding = B_POSITION) readonly buffer Pos { real4 position[]; };
 layout(std430, binding = B_VELOCITY) buffer Vel { real4 velocity[]; };
@@ -41,19 +42,19 @@ void main() {
   if (xi.w == 0.0) return;
   real ki = applied_kappa(i) / density[i];
   precise real3 dv = real3(0.0);
-  NEIGHBOUR_LOOP_BEGIN(xi.xyz, position, cell_start, cell_end)
+  PARTICLE_NEIGHBOUR_LOOP_BEGIN(i, 0u, xi.xyz, position, cell_start, cell_end)
     if (j != i) dv -= P.mass * (ki + applied_kappa(j) / density[j]) * kernel_grad(r, sqrt(r2));
-  NEIGHBOUR_LOOP_END
+  PARTICLE_NEIGHBOUR_LOOP_END
   if (BOUNDARY == BOUNDARY_PARTICLES && P.boundary_count > 0u) {
     real psi = P.rest_density * P.boundary_volume;
     precise real3 g = real3(0.0);
     precise real3 gw = real3(0.0);
-    NEIGHBOUR_LOOP_BEGIN(xi.xyz, boundary_position, boundary_cell_start, boundary_cell_end)
+    PARTICLE_NEIGHBOUR_LOOP_BEGIN(i, 1u, xi.xyz, boundary_position, boundary_cell_start, boundary_cell_end)
       real3 gb = kernel_grad(r, sqrt(r2));
       g += gb;
       // a wall particle with a constraint of its own pushes as a fluid neighbour's kappa_j would
       if (WALL_CONSTRAINT == 1u && !warm && wall[j].x > 0.0) gw += (wall_kappa[j] / wall[j].x) * gb;
-    NEIGHBOUR_LOOP_END
+    PARTICLE_NEIGHBOUR_LOOP_END
     dv -= psi * ki * g + P.mass * gw;
   }
   real3 v = velocity[i].xyz + push_dt() * dv;

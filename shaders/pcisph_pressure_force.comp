@@ -7,6 +7,7 @@
 // iteration's force is the one used.
 #include "shaders/glsl/common.glsl"
 #include "shaders/glsl/particles.glsl"
+#include "shaders/glsl/neighbour_lists.glsl"
 
 layout(std430, binding = B_POSITION) readonly buffer Pos { real4 position[]; };
 layout(std430, binding = B_DENSITY) readonly buffer Dens { real density[]; };
@@ -33,20 +34,20 @@ void main() {
   real rhoi = density[i];
   real pi_rho2 = pressure[i] / (rhoi * rhoi);
   precise real3 a = real3(0.0);
-  NEIGHBOUR_LOOP_BEGIN(xi.xyz, position, cell_start, cell_end)
+  PARTICLE_NEIGHBOUR_LOOP_BEGIN(i, 0u, xi.xyz, position, cell_start, cell_end)
     if (j != i) {
       real rhoj = density[j];
       a -= P.mass * (pi_rho2 + pressure[j] / (rhoj * rhoj)) * kernel_grad(r, sqrt(r2));
     }
-  NEIGHBOUR_LOOP_END
+  PARTICLE_NEIGHBOUR_LOOP_END
   if (BOUNDARY == BOUNDARY_PARTICLES && P.boundary_count > 0u) {
     real psi = P.rest_density * P.boundary_volume;
-    NEIGHBOUR_LOOP_BEGIN(xi.xyz, boundary_position, boundary_cell_start, boundary_cell_end)
+    PARTICLE_NEIGHBOUR_LOOP_BEGIN(i, 1u, xi.xyz, boundary_position, boundary_cell_start, boundary_cell_end)
       // with a wall constraint, the wall particle's own pressure too (pcisph_wall_pressure)
       real s = psi * pi_rho2;
       if (WALL_CONSTRAINT == 1u) s += P.mass * wall_pressure[j].y;
       a -= s * kernel_grad(r, sqrt(r2));
-    NEIGHBOUR_LOOP_END
+    PARTICLE_NEIGHBOUR_LOOP_END
   }
   if (DIMENSION == 2u) a.z = 0.0;
   if (!finite3(a)) {

@@ -58,7 +58,7 @@ std::vector<uint32_t> params_offsets() {
           offsetof(P, cell_count), offsetof(P, fluid_count), offsetof(P, boundary_count),
           offsetof(P, pcisph_min_iterations), offsetof(P, pcisph_max_iterations), offsetof(P, pcisph_error_mean),
           offsetof(P, dfsph_min_iterations), offsetof(P, dfsph_max_iterations), offsetof(P, density_diffusion_mode),
-          offsetof(P, pad0)};
+          offsetof(P, neighbour_capacity)};
 }
 
 }  // namespace

@@ -139,8 +139,12 @@ std::vector<std::set<uint32_t>> brute_force(const Model& m, const std::vector<Ve
 }
 
 // Runs the GPU grid on positions x and compares every neighbour set with the brute force.
-void check_neighbours(gpu::Context& ctx, const Scene& scene, const std::vector<Vec3>& x, const std::vector<bool>& in_grid) {
-  Model m = make_model(scene);
+void check_neighbours(gpu::Context& ctx, const Scene& scene, const std::vector<Vec3>& x, const std::vector<bool>& in_grid,
+                      bool expect_overflow = false) {
+  Scene listed = scene;  // the step's neighbour lists (build_neighbour_lists) are checked beside the grid
+  listed.simulation.neighbour_lists = NeighbourLists::on;
+  Model m = make_model(listed);
+  ASSERT_TRUE(m.neighbour_lists);
   ParticleSet ps;
   ps.position = x;
   ps.velocity.assign(x.size(), Vec3{0, 0, 0});
@@ -150,6 +154,9 @@ void check_neighbours(gpu::Context& ctx, const Scene& scene, const std::vector<V
   std::vector<uint8_t> active(x.size(), 1);
   sim.set_state(x, ps.velocity, ids, active);
   auto gpu_lists = sim.neighbour_lists(1024);
+  auto step = sim.step_neighbour_lists();
+  ASSERT_EQ(step.size(), x.size());
+  uint32_t overflowed = 0;
   std::vector<std::set<uint32_t>> ambiguous;
   auto want = brute_force(m, x, in_grid, &ambiguous);
   size_t pairs = 0;
@@ -160,7 +167,22 @@ void check_neighbours(gpu::Context& ctx, const Scene& scene, const std::vector<V
     ASSERT_EQ(got, want[i]) << "neighbours of particle " << i << " at (" << x[i][0] << ", " << x[i][1] << ", "
                             << x[i][2] << ")";
     pairs += want[i].size();
+    // the step's list: the grid's traversal with self (list_neighbours' order), its slots, its count
+    const auto& l = step[i];
+    std::vector<uint32_t> without_self;
+    for (uint32_t j : l.fluid)
+      if (j != i) without_self.push_back(j);
+    EXPECT_EQ(l.boundary_count, 0u);
+    if (!in_grid[i]) continue;
+    EXPECT_EQ(l.fluid_count, gpu_lists[i].size() + 1) << "particle " << i;
+    EXPECT_EQ(l.fluid.size(), std::min<size_t>(l.fluid_count, m.neighbour_capacity)) << "particle " << i;
+    const size_t listed_others = without_self.size();
+    ASSERT_LE(listed_others, gpu_lists[i].size());
+    EXPECT_TRUE(std::equal(without_self.begin(), without_self.end(), gpu_lists[i].begin()))
+        << "the list of particle " << i << " is not the grid's order";
+    overflowed += l.fluid_count > m.neighbour_capacity;
   }
+  if (expect_overflow) EXPECT_GT(overflowed, 0u) << "some particles have more neighbours than slots";
   if (x.size() > 1) EXPECT_GT(pairs, 0u) << "the test should exercise some neighbours";
   uint32_t outside = 0;
   for (auto o : sim.stats().outside) outside += o;
@@ -190,7 +212,8 @@ TEST_P(Neighbours, AllParticlesInOneCell) {
   auto [dim, prec] = GetParam();
   Vec3 lo{0, 0, 0}, hi{1, 1, dim == 3 ? 1.0 : 0.0};
   auto x = random_cloud(333, dim, {0.41, 0.41, dim == 3 ? 0.41 : 0.0}, {0.59, 0.59, dim == 3 ? 0.59 : 0.0}, 3);
-  check_neighbours(ctx(), grid_scene(dim, lo, hi, {false, false, false}, prec), x, std::vector<bool>(x.size(), true));
+  check_neighbours(ctx(), grid_scene(dim, lo, hi, {false, false, false}, prec), x, std::vector<bool>(x.size(), true),
+                   true);  // 333 neighbours each: more than the step's list slots (24 in 2D, 56 in 3D)
 }
 
 TEST_P(Neighbours, ParticlesOnCellFacesAndDomainCorners) {

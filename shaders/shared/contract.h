@@ -37,6 +37,8 @@ VKSPH_CONST SPEC_TRANSPORT_VELOCITY = 16; // 1: compute_forces adds div A / rho,
 VKSPH_CONST SPEC_WALL_CONSTRAINT = 21; // 1: PCISPH/DFSPH wall particles solve a density constraint of their own (*.wall_constraint)
 VKSPH_CONST SPEC_OPEN_FACES = 24;     // bit 2a: the low face of axis a has no wall (outflow), bit 2a + 1: the high face
 VKSPH_CONST SPEC_BODIES_MOVE = 18;    // 1: a [[body]] moves: boundary particles have a velocity (B_BOUNDARY_VELOCITY) and are re-sorted every step
+// Issue #20, the step's neighbour lists (simulation.neighbour_lists, shaders/glsl/neighbour_lists.glsl):
+VKSPH_CONST SPEC_NEIGHBOUR_LISTS = 22; // 1: the fluid's neighbour loops read the lists build_neighbour_lists wrote after the grid
 
 VKSPH_CONST KERNEL_CUBIC_SPLINE = 0;
 VKSPH_CONST KERNEL_WENDLAND_C2 = 1;
@@ -120,6 +122,10 @@ VKSPH_CONST B_DFSPH_WALL_KAPPA = 60; // real per boundary particle (sorted): kap
 VKSPH_CONST B_WALL_LIST = 62;        // PCISPH, DFSPH: uint sorted index of each wall particle within the support of the domain
 VKSPH_CONST B_PCISPH_WALL_REST = 59;     // PCISPH (DFSPH's slot): real per boundary particle (sorted): sum_b' psi W_bb'
 VKSPH_CONST B_PCISPH_WALL_PRESSURE = 60; // PCISPH (DFSPH's slot): real2 per boundary particle (sorted): p_b, p_b / rho*_b^2
+// The step's neighbour lists (issue #20 item 2): the grid's own traversal of each fluid particle's
+// neighbours, recorded once after the grid is built and read by every loop until the positions move.
+VKSPH_CONST B_STEP_NEIGHBOURS = 41;      // uint sorted index per slot: P.neighbour_capacity slots per fluid particle, fluid neighbours then boundary ones
+VKSPH_CONST B_STEP_NEIGHBOUR_COUNT = 42; // uvec2 per fluid particle (sorted): fluid and boundary neighbours; a sum above the capacity reads the grid
 // Radix sort of the grid (engine/gpu/primitives.h RadixSort, issue 20): bindings 52-55 are its own.
 // A digit pass reads B_RADIX_IN and writes B_RADIX_OUT (the grid's pairs and the sort's scratch, in
 // turn, from two Bindings tables of the sort's own).
@@ -128,7 +134,7 @@ VKSPH_CONST B_RADIX_IN = 52;        // uvec2 (key, index) pairs read by a digit 
 VKSPH_CONST B_RADIX_OUT = 53;       // uvec2 pairs written, stable by the digit
 VKSPH_CONST B_RADIX_COUNTS = 54;    // uint per (digit, tile), digit-major; scanned to first slots
 
-// Issue #18, bindings 36-41: particle shifting (fluid.shifting, engine/shifting.cpp).
+// Issue #18, bindings 36-38: particle shifting (fluid.shifting, engine/shifting.cpp).
 VKSPH_CONST B_SHIFT = 36;            // real4 per fluid particle (sorted): dr, w = 1 at a free surface
 VKSPH_CONST B_SHIFT_VELOCITY = 37;   // real4 per fluid particle (sorted): dv = (dr . grad) v
 // Moving bodies (issue 19, engine/simulation.cpp record_move_bodies): bindings 48-51.
@@ -308,7 +314,7 @@ struct LoopState {
   uint dfsph_min_iterations;                                                                     \
   uint dfsph_max_iterations;                                                                     \
   uint density_diffusion_mode; /* DENSITY_DIFFUSION_* */                                           \
-  uint pad0;
+  uint neighbour_capacity; /* slots per fluid particle of the step's neighbour lists (0: none) */
 
 #ifdef __cplusplus
 struct SimParamsF { VKSPH_SIM_PARAMS_FIELDS(float, Float4) };
