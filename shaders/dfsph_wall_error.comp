@@ -7,6 +7,7 @@
 // it to the fluid as a neighbour's kappa_j.
 #include "shaders/glsl/common.glsl"
 #include "shaders/glsl/particles.glsl"
+#include "shaders/glsl/neighbour_lists.glsl"
 
 layout(std430, binding = B_POSITION) readonly buffer Pos { real4 position[]; };
 layout(std430, binding = B_VELOCITY) readonly buffer Vel { real4 velocity[]; };
@@ -18,6 +19,8 @@ layout(std430, binding = B_DFSPH_WALL_KAPPA) writeonly buffer WallKappa { real w
 layout(std430, binding = B_WALL_LIST) readonly buffer WallList { uint wall_list[]; };
 layout(std430, binding = B_SOLVER_STATE) readonly buffer State { LoopState state; };
 layout(std430, binding = B_BOUNDARY_VELOCITY) readonly buffer BVel { real4 boundary_velocity[]; };  // BODIES_MOVE
+layout(std430, binding = B_DFSPH_WALL_NEIGHBOURS) readonly buffer WallNeighbours { uint wall_neighbours[]; };
+layout(std430, binding = B_DFSPH_WALL_NEIGHBOUR_COUNT) readonly buffer WallNeighbourCount { uvec2 wall_neighbour_count[]; };
 
 void main() {
   if (state.converged != 0u) return;  // uniform across the dispatch
@@ -29,9 +32,9 @@ void main() {
   real3 vb = real3(0.0);
   if (BODIES_MOVE == 1u) vb = boundary_velocity[b].xyz;  // a moving body's (a branch: bound only then)
   precise real rate = 0.0;
-  NEIGHBOUR_LOOP_BEGIN(xb, position, cell_start, cell_end)
+  LISTED_NEIGHBOUR_LOOP_BEGIN(wall_neighbours, wall_neighbour_count, k, 0u, xb, position, cell_start, cell_end)
     if (position[j].w != 0.0) rate += P.mass * dot(vb - velocity[j].xyz, kernel_grad(r, sqrt(r2)));
-  NEIGHBOUR_LOOP_END
+  LISTED_NEIGHBOUR_LOOP_END
   real dt = push_dt();
   real kb = (pc.flags & FLAG_DIVERGENCE) != 0u ? max(rate, 0.0) * w.y / dt
                                                : max(w.x + dt * rate - P.rest_density, 0.0) * w.y / (dt * dt);

@@ -8,6 +8,7 @@
 // above push it in (docs/PHYSICS.md, DFSPH). One invocation per wall particle fluid can reach.
 #include "shaders/glsl/common.glsl"
 #include "shaders/glsl/particles.glsl"
+#include "shaders/glsl/neighbour_lists.glsl"
 
 layout(std430, binding = B_POSITION) readonly buffer Pos { real4 position[]; };
 layout(std430, binding = B_CELL_START) readonly buffer Start { uint cell_start[]; };
@@ -17,6 +18,8 @@ layout(std430, binding = B_BOUNDARY_CELL_START) readonly buffer BStart { uint bo
 layout(std430, binding = B_BOUNDARY_CELL_END) readonly buffer BEnd { uint boundary_cell_end[]; };
 layout(std430, binding = B_DFSPH_WALL) buffer Wall { real4 wall[]; };
 layout(std430, binding = B_WALL_LIST) readonly buffer WallList { uint wall_list[]; };
+layout(std430, binding = B_DFSPH_WALL_NEIGHBOURS) readonly buffer WallNeighbours { uint wall_neighbours[]; };
+layout(std430, binding = B_DFSPH_WALL_NEIGHBOUR_COUNT) readonly buffer WallNeighbourCount { uvec2 wall_neighbour_count[]; };
 
 void main() {
   uint k = global_index();
@@ -34,14 +37,14 @@ void main() {
   }
   precise real fluid = 0.0;
   precise real grad2 = 0.0;
-  NEIGHBOUR_LOOP_BEGIN(xb, position, cell_start, cell_end)
+  LISTED_NEIGHBOUR_LOOP_BEGIN(wall_neighbours, wall_neighbour_count, k, 0u, xb, position, cell_start, cell_end)
     if (position[j].w != 0.0) {
       real rlen = sqrt(r2);
       fluid += kernel_w(rlen);
       real3 g = P.mass * kernel_grad(r, rlen);
       grad2 += dot(g, g);
     }
-  NEIGHBOUR_LOOP_END
+  LISTED_NEIGHBOUR_LOOP_END
   real rho = walls + P.mass * fluid;
   wall[b] = real4(rho, grad2 > 0.0 ? min(rho / grad2, P.dfsph_alpha_max) : 0.0, walls, 0.0);
 }

@@ -188,14 +188,14 @@ TEST_F(GpuTest, ParticlesWhoseNeighboursOverflowTheirSlotsReadTheGrid) {
   }
 }
 
-// The pass and its two buffers exist only where the lists are on (auto: pcisph and dfsph);
-// otherwise two 16-byte stand-ins hold the bindings the loops declare.
+// The pass and its two buffers exist only where the lists are on (auto: pcisph and dfsph), and
+// DFSPH's wall lists with them; otherwise 16-byte stand-ins hold the bindings the loops declare.
 TEST(NeighbourListsPlan, PassAndBuffersOnlyWhereTheListsAreOn) {
-  auto recorded = [](const Plan& p) {
-    std::string all;
+  auto recorded = [](const Plan& p, const char* pass = "build_neighbour_lists") {
+    std::string all = " ";
     for (const auto& x : p.step_passes) all += x + " ";
     for (const auto& x : p.setup_passes) all += x + " ";
-    return all.find("build_neighbour_lists") != std::string::npos;
+    return all.find(std::string(" ") + pass) != std::string::npos;
   };
   auto bytes_of = [](const Plan& p, const std::string& name) -> int64_t {
     for (const auto& b : p.buffers)
@@ -212,6 +212,9 @@ TEST(NeighbourListsPlan, PassAndBuffersOnlyWhereTheListsAreOn) {
       EXPECT_EQ(m.neighbour_lists, on);
       Plan p = make_plan(m, 1000, 400, 64);
       EXPECT_EQ(recorded(p), on);
+      // DFSPH's walls with their own constraint list their fluid neighbours too
+      EXPECT_EQ(recorded(p, "build_wall_neighbour_lists"), on && std::string(solver) == "dfsph");
+      EXPECT_EQ(bytes_of(p, "dfsph_wall_neighbours") >= 0, on && std::string(solver) == "dfsph");
       if (on) {
         EXPECT_EQ(m.neighbour_capacity, 56u) << "1.5 x the 33 lattice points inside a support of 2 spacings, to 8";
         EXPECT_GE(bytes_of(p, "step_neighbours"), int64_t(4) * 56 * 1000);

@@ -24,7 +24,7 @@ class Dfsph final : public Solver {
  public:
   explicit Dfsph(const Model& m)
       : settings_(m.scene.dfsph), walls_(m.boundary_particles && m.scene.dfsph.wall_constraint),
-        alpha_max_(dfsph_alpha_max(m)) {}
+        wall_lists_(walls_ && m.neighbour_lists), capacity_(m.neighbour_capacity), alpha_max_(dfsph_alpha_max(m)) {}
 
   std::vector<FieldRow> fields() const override {
     auto wall_constraint = [](const FieldScope& s) {
@@ -32,6 +32,13 @@ class Dfsph final : public Solver {
     };
     auto no_wall_constraint = [](const FieldScope& s) {
       return !(s.boundary > 0 && s.model.boundary_particles && s.model.scene.dfsph.wall_constraint);
+    };
+    auto wall_lists = [](const FieldScope& s) {
+      return s.boundary > 0 && s.model.boundary_particles && s.model.scene.dfsph.wall_constraint && s.model.neighbour_lists;
+    };
+    auto no_wall_lists = [](const FieldScope& s) {
+      return !(s.boundary > 0 && s.model.boundary_particles && s.model.scene.dfsph.wall_constraint &&
+               s.model.neighbour_lists);
     };
     return {
         {.name = "dfsph_factor", .elem = Elem::real, .binding = gpu::B_DFSPH_FACTOR},
@@ -56,6 +63,16 @@ class Dfsph final : public Solver {
          .exists = no_wall_constraint},
         {.name = "dfsph_wall_kappa_unused", .per = Per::fixed, .binding = gpu::B_DFSPH_WALL_KAPPA, .fixed_bytes = 16,
          .exists = no_wall_constraint},
+        // with simulation.neighbour_lists: each listed wall particle's fluid neighbours (build_wall_neighbour_lists;
+        // rows per boundary particle, of which the first wall_count_ are used), else 16-byte stand-ins
+        {.name = "dfsph_wall_neighbours", .elem = Elem::u32, .per = Per::boundary,
+         .binding = gpu::B_DFSPH_WALL_NEIGHBOURS, .exists = wall_lists, .repeat = capacity_},
+        {.name = "dfsph_wall_neighbour_count", .elem = Elem::u32, .per = Per::boundary,
+         .binding = gpu::B_DFSPH_WALL_NEIGHBOUR_COUNT, .exists = wall_lists, .repeat = 2},
+        {.name = "dfsph_wall_neighbours_unused", .per = Per::fixed, .binding = gpu::B_DFSPH_WALL_NEIGHBOURS,
+         .fixed_bytes = 16, .exists = no_wall_lists},
+        {.name = "dfsph_wall_neighbour_count_unused", .per = Per::fixed,
+         .binding = gpu::B_DFSPH_WALL_NEIGHBOUR_COUNT, .fixed_bytes = 16, .exists = no_wall_lists},
     };
   }
 
@@ -82,6 +99,7 @@ class Dfsph final : public Solver {
       e.stream.fill(e.fields["dfsph_wall_kappa"], 0);
     }
     e.build_grid();                                           // hash, sort, ranges, reorder
+    wall_neighbour_lists(e, p);                               // the walls' fluid neighbours (neighbour lists)
     if (kept) follow_sort(e, p);                              // the saved kappa follows the sort
     e.dispatch("compute_density", p, e.fluid_count);          // rho (and p = EOS(rho) for frame 0)
     e.dispatch("dfsph_compute_factor", p, e.fluid_count);     // alpha_i
@@ -93,6 +111,7 @@ class Dfsph final : public Solver {
 
   void record_dynamics(const StepEnv& e, const gpu::StepPush& p) override {
     e.build_grid();                                           // hash, sort, ranges, reorder
+    wall_neighbour_lists(e, p);                               // the walls' fluid neighbours (neighbour lists)
     follow_sort(e, p);                                        // the warm start follows the sort
     e.dispatch("compute_density", p, e.fluid_count);          // rho
     e.dispatch("dfsph_compute_factor", p, e.fluid_count);     // alpha_i
@@ -174,6 +193,13 @@ class Dfsph final : public Solver {
     e.dispatch("dfsph_wall_factor", w, w.n);
   }
 
+  // simulation.neighbour_lists: the listed wall particles' fluid neighbours through the grid just built.
+  void wall_neighbour_lists(const StepEnv& e, const gpu::StepPush& p) const {
+    if (!wall_lists_ || e.boundary_count == 0) return;
+    gpu::StepPush w = wall_push(e, p);
+    e.dispatch("build_wall_neighbour_lists", w, w.n);
+  }
+
   // The last step's kappa sum gathered into the order of the sort just built.
   static void follow_sort(const StepEnv& e, const gpu::StepPush& p) {
     e.dispatch("dfsph_reorder_kappa", p, e.fluid_count);
@@ -213,6 +239,8 @@ class Dfsph final : public Solver {
 
   Scene::Dfsph settings_;
   bool walls_ = false;          // wall particles with a constraint of their own (dfsph.wall_constraint)
+  bool wall_lists_ = false;     // ... whose fluid neighbours are listed (simulation.neighbour_lists)
+  uint32_t capacity_ = 0;       // slots per list (Model::neighbour_capacity)
   uint32_t wall_count_ = 0;     // wall particles fluid can reach
   double alpha_max_ = 0;        // alpha of a full prototype neighbourhood: the cap of alpha_i
   gpu::LoopState density_{}, divergence_{};

@@ -4,16 +4,17 @@
 // the same sums, bit for bit); without them, or for a particle whose neighbours overflowed its
 // P.neighbour_capacity slots, it walks the grid as NEIGHBOUR_LOOP_BEGIN does. Included after
 // particles.glsl. SET: 0 the fluid (POSITIONS = position), 1 the boundary (boundary_position).
+// LISTED_NEIGHBOUR_LOOP_BEGIN names the list and its counts (DFSPH's walls have their own).
 layout(constant_id = SPEC_NEIGHBOUR_LISTS) const uint NEIGHBOUR_LISTS = 0u;
 layout(std430, binding = B_STEP_NEIGHBOURS) readonly buffer StepNeighbours { uint step_neighbours[]; };
 layout(std430, binding = B_STEP_NEIGHBOUR_COUNT) readonly buffer StepNeighbourCount { uvec2 step_neighbour_count[]; };
 
-#define PARTICLE_NEIGHBOUR_LOOP_BEGIN(I, SET, XI, POSITIONS, CELL_START, CELL_END)               \
+#define LISTED_NEIGHBOUR_LOOP_BEGIN(LIST, COUNT, I, SET, XI, POSITIONS, CELL_START, CELL_END)    \
   {                                                                                              \
     bool nl_listed = false;                                                                      \
     uint nl_first = 0u, nl_count = 0u;                                                           \
     if (NEIGHBOUR_LISTS == 1u) {                                                                 \
-      uvec2 nl_n = step_neighbour_count[I];                                                      \
+      uvec2 nl_n = COUNT[I];                                                                     \
       nl_listed = nl_n.x + nl_n.y <= P.neighbour_capacity;                                       \
       nl_first = (I) * P.neighbour_capacity + ((SET) == 0u ? 0u : nl_n.x);                       \
       nl_count = (SET) == 0u ? nl_n.x : nl_n.y;                                                  \
@@ -34,11 +35,16 @@ layout(std430, binding = B_STEP_NEIGHBOUR_COUNT) readonly buffer StepNeighbourCo
             nl_e = CELL_END[nl_key];                                                             \
           }                                                                                      \
           for (uint nl_k = nl_s; nl_k < nl_e; ++nl_k) {                                          \
-            uint j = nl_listed ? step_neighbours[nl_k] : nl_k;                                   \
+            uint j = nl_listed ? LIST[nl_k] : nl_k;                                              \
             real3 r = min_image(XI - POSITIONS[j].xyz);                                          \
             real r2 = dot(r, r);                                                                 \
             if (r2 >= nl_h2) continue;
-#define PARTICLE_NEIGHBOUR_LOOP_END \
+#define LISTED_NEIGHBOUR_LOOP_END \
           }                         \
         }                           \
   }
+
+// A fluid particle's loops read the step's lists (build_neighbour_lists).
+#define PARTICLE_NEIGHBOUR_LOOP_BEGIN(I, SET, XI, POSITIONS, CELL_START, CELL_END) \
+  LISTED_NEIGHBOUR_LOOP_BEGIN(step_neighbours, step_neighbour_count, I, SET, XI, POSITIONS, CELL_START, CELL_END)
+#define PARTICLE_NEIGHBOUR_LOOP_END LISTED_NEIGHBOUR_LOOP_END

@@ -126,6 +126,8 @@ VKSPH_CONST B_PCISPH_WALL_PRESSURE = 60; // PCISPH (DFSPH's slot): real2 per bou
 // neighbours, recorded once after the grid is built and read by every loop until the positions move.
 VKSPH_CONST B_STEP_NEIGHBOURS = 41;      // uint sorted index per slot: P.neighbour_capacity slots per fluid particle, fluid neighbours then boundary ones
 VKSPH_CONST B_STEP_NEIGHBOUR_COUNT = 42; // uvec2 per fluid particle (sorted): fluid and boundary neighbours; a sum above the capacity reads the grid
+VKSPH_CONST B_DFSPH_WALL_NEIGHBOURS = 43;      // DFSPH walls' constraint: uint sorted fluid index per slot, P.neighbour_capacity slots per entry of B_WALL_LIST
+VKSPH_CONST B_DFSPH_WALL_NEIGHBOUR_COUNT = 63; // uvec2 per entry of B_WALL_LIST: its fluid neighbours, 0
 // Radix sort of the grid (engine/gpu/primitives.h RadixSort, issue 20): bindings 52-55 are its own.
 // A digit pass reads B_RADIX_IN and writes B_RADIX_OUT (the grid's pairs and the sort's scratch, in
 // turn, from two Bindings tables of the sort's own).

@@ -239,23 +239,27 @@ struct NeighbourPassRow {
   bool fluid_grid, boundary_grid;     // the fluid particles' loops over these grids
   bool walls_over_fluid;              // compute_wall_pressure: wall particles over the fluid grid
   int fluid_reals, boundary_reals;    // reals read per neighbour beyond its position
+  bool listed = false;                // reads the step's neighbour lists where the model has them
+  bool writes_lists = false;          // build_neighbour_lists: writes a slot per neighbour
 };
 
 // From the shaders' loop bodies (shaders/*.comp, [j] reads).
 const NeighbourPassRow kNeighbourPasses[] = {
-    {"compute_density", true, true, false, 0, 2},        // boundary_pressure (walls' own density)
-    {"compute_forces", true, true, false, 6, 2},         // velocity, density, pressure; boundary_pressure
+    {"build_neighbour_lists", true, true, false, 0, 0, false, true},
+    {"compute_density", true, true, false, 0, 2, true},        // boundary_pressure (walls' own density)
+    {"compute_forces", true, true, false, 6, 2, true},         // velocity, density, pressure; boundary_pressure
     {"compute_wall_pressure", false, false, true, 0, 0},
     {"count_neighbours", true, false, false, 0, 0},
-    {"pcisph_correct_pressure", true, true, false, 0, 0},
-    {"pcisph_pressure_force", true, true, false, 2, 0},  // density, pressure
-    {"dfsph_compute_factor", true, true, false, 0, 0},
-    {"dfsph_density_error", true, true, false, 4, 0},    // velocity
-    {"dfsph_divergence_error", true, true, false, 4, 0},
-    {"dfsph_correct_velocity", true, true, false, 2, 0}, // kappa, density
+    {"pcisph_correct_pressure", true, true, false, 0, 0},      // (predicted positions: the grid)
+    {"pcisph_pressure_force", true, true, false, 2, 0, true},  // density, pressure
+    {"dfsph_compute_factor", true, true, false, 0, 0, true},
+    {"dfsph_density_error", true, true, false, 4, 0, true},    // velocity
+    {"dfsph_divergence_error", true, true, false, 4, 0, true},
+    {"dfsph_correct_velocity", true, true, false, 2, 0, true}, // kappa, density
     {"pcisph_wall_pressure", false, false, true, 0, 0},
-    {"dfsph_wall_factor", false, false, true, 0, 0},     // (its wall-over-wall loop is not counted)
-    {"dfsph_wall_error", false, false, true, 4, 0},      // velocity
+    {"build_wall_neighbour_lists", false, false, true, 0, 0, false, true},
+    {"dfsph_wall_factor", false, false, true, 0, 0, true},     // (its wall-over-wall loop is not counted)
+    {"dfsph_wall_error", false, false, true, 4, 0, true},      // velocity
 };
 
 // Dispatches per step of each pass, from a step's compacted pass list (Simulation::
@@ -431,17 +435,22 @@ StepBenchResult bench_steps(gpu::Context& ctx, const Scene& scene_in, const Step
         q.pass = row.pass;
         q.executions = e->second / r.timed_steps;
         double own = 0, cells = 0;
+        // a listed loop's candidates are its list's entries (every one a neighbour; the host takes no
+        // particle to overflow its slots), each a 4-byte index before the position
+        const bool listed = row.listed && model.neighbour_lists;
         auto take = [&](const LoopCounts& c, int extra_reals, bool own_position) {
           if (own_position) own += c.particles;
-          cells += c.cells;
-          q.candidates += c.candidates;
+          cells += listed ? 0 : c.cells;
+          q.candidates += listed ? c.neighbours : c.candidates;
           q.neighbours += c.neighbours;
-          q.bytes += 4 * real * c.candidates + extra_reals * real * c.neighbours;
+          q.bytes += (listed ? (4 + 4 * real) * c.neighbours : 4 * real * c.candidates) + extra_reals * real * c.neighbours;
+          if (row.writes_lists) q.bytes += 4 * c.neighbours;  // the slots written
         };
         if (row.fluid_grid) take(ff, row.fluid_reals, true);
         if (row.boundary_grid && r.boundary > 0) take(fb, row.boundary_reals, !row.fluid_grid);
         if (row.walls_over_fluid) take(bf, row.fluid_reals, true);
-        q.bytes += 4 * real * own + 8 * cells;  // the particle's own position, the cells' ranges
+        // the particle's own position, the cells' ranges (a listed loop: its two counts instead)
+        q.bytes += 4 * real * own + 8 * cells + (listed ? 8 * own : 0);
         q.candidates *= q.executions, q.neighbours *= q.executions, q.bytes *= q.executions;
         q.ms = t->second;
         const double s_per_step = q.ms * 1e-3;

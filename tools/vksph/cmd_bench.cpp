@@ -346,9 +346,10 @@ Command bench_command() {
           std::printf("  %s%s: %s\n", tag.c_str(), its, pass_line(r.pass_ms).c_str());
         }
         std::printf("\nRoofline of the neighbour passes (per step; candidates = particles of the 3^d cells each loop "
-                    "visits,\nneighbours = inside the support; bytes = what the loop reads: candidate positions, "
-                    "cell ranges,\nneighbour fields; %% of the copy bandwidth and of the FMA rate, the latter for the "
-                    "distance test only):\n");
+                    "visits,\nor the entries of the step's neighbour lists for a loop that reads them (cand/nb 1); "
+                    "neighbours = inside\nthe support; bytes = what the loop reads: candidate positions, cell ranges "
+                    "or list entries,\nneighbour fields (build_neighbour_lists: and the slots it writes); %% of the "
+                    "copy bandwidth and of\nthe FMA rate, the latter for the distance test only):\n");
         for (const auto& [tag, r] : done) {
           if (r.roofline.empty()) continue;
           std::printf("  %s\n  %-24s %7s %10s %10s %9s %9s %9s %8s %8s\n", tag.c_str(), "pass", "loops", "cand/s",
