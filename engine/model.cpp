@@ -300,9 +300,11 @@ Model make_model(const Scene& s) {
   // The step's neighbour lists (issue #20): slots for 1.5 times the lattice points within the support
   // radius (self and the shell at r = H included: a compressed lattice has them inside; walls continue
   // the lattice), rounded up to 8; a particle with more neighbours reads the grid.
+  // auto is on: a loop over a list runs its body for every entry, where a lane walking 3^d cells runs it
+  // (masked) whenever any lane of its SIMD group has a neighbour, for ~7 candidates per neighbour
+  // (docs/BENCHMARKS.md: 3-9x per loop on lavapipe)
   const auto lists = s.simulation.neighbour_lists;
-  m.neighbour_lists = lists == NeighbourLists::on ||
-                      (lists == NeighbourLists::automatic && solver_row(s.simulation.solver).traits.repeated_loops);
+  m.neighbour_lists = lists != NeighbourLists::off;
   if (m.neighbour_lists) {
     const int reach = static_cast<int>(std::ceil(s.fluid.support));
     uint64_t inside = 0;

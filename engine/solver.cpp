@@ -21,14 +21,13 @@ const SolverRow kRegistry[] = {
      "predictive-corrective incompressible SPH (settings in [pcisph]; no acoustic time-step limit, the pressure "
      "comes from its loop, not from the equation of state)",
      SolverTraits{.eos_pressure = false, .pressure_force = false, .wall_density_own = false, .acoustic_dt = false,
-                  .compressed_start = false, .pressure_before_sort = true, .repeated_loops = true},
+                  .compressed_start = false, .pressure_before_sort = true},
      make_pcisph},
     {"dfsph", "Bender & Koschier 2015, 2017",
      "divergence-free SPH: a constant-density and a divergence-free solver on the velocities (settings in "
      "[dfsph]; steps at the velocity CFL limit, no acoustic limit)",
      SolverTraits{.eos_pressure = false, .pressure_force = false, .wall_density_own = false, .acoustic_dt = false,
-                  .compressed_start = false, .pressure_before_sort = true, .integrate_acceleration = false,
-                  .repeated_loops = true},
+                  .compressed_start = false, .pressure_before_sort = true, .integrate_acceleration = false},
      make_dfsph},
 };
 

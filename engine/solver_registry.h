@@ -24,7 +24,6 @@ struct SolverTraits {
   bool compressed_start = true;  // fluid.hydrostatic_start compresses columns to the EOS density
   bool pressure_before_sort = false;  // p is left in the order before the step's re-sort
   bool integrate_acceleration = true;  // integrate does v += dt a (SPEC_INTEGRATE_ACCELERATION)
-  bool repeated_loops = false;   // its neighbour loops run many times a step (simulation.neighbour_lists = "auto")
 };
 
 struct SolverRow {

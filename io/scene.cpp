@@ -236,9 +236,11 @@ std::vector<Key> build_keys() {
                    .description = "per-step neighbour lists: after the grid is built, each fluid particle's "
                                   "neighbours are listed once and the loops that run before the particles move "
                                   "read the list instead of the 3^d grid cells, with the same sums bit for bit; "
-                                  "auto: on for the iterative solvers (pcisph, dfsph), whose loops run many times "
-                                  "a step, off for wcsph; costs 4 bytes per slot, 1.5 times the lattice's "
-                                  "neighbours per fluid particle (docs/BENCHMARKS.md)"}));
+                                  "auto: on (3-9 times faster loops on lavapipe, docs/BENCHMARKS.md) unless "
+                                  "fluid.support needs more than 256 slots; on: also then (up to 4096); each fluid "
+                                  "particle has 4-byte slots for 1.5 times the lattice's neighbours (56 in 3D, 24 in "
+                                  "2D at support 2: +232 / +104 bytes per particle); PCISPH's predicted-density "
+                                  "loop stays on the grid"}));
   // [time_step]
   k.push_back(key("time_step", "mode", AT(s.time_step.mode),
                   {.allowed = {"adaptive", "fixed"},

@@ -78,7 +78,7 @@ TEST_F(GpuTest, StepListsHoldEveryFluidAndWallNeighbourOnce) {
     SCOPED_TRACE("dim " + std::to_string(dim));
     Scene s = tank(dim, "dfsph", Precision::float32, false);
     Model m = make_model(s);
-    ASSERT_TRUE(m.neighbour_lists) << "auto: on for dfsph";
+    ASSERT_TRUE(m.neighbour_lists) << "auto: on";
     Simulation sim(ctx(), m);
     sim.initialize();
     for (int k = 0; k < 5; ++k) sim.step(sim.next_dt().dt);
@@ -188,7 +188,7 @@ TEST_F(GpuTest, ParticlesWhoseNeighboursOverflowTheirSlotsReadTheGrid) {
   }
 }
 
-// The pass and its two buffers exist only where the lists are on (auto: pcisph and dfsph), and
+// The pass and its two buffers exist only where the lists are on (auto and on), and
 // DFSPH's wall lists with them; otherwise 16-byte stand-ins hold the bindings the loops declare.
 TEST(NeighbourListsPlan, PassAndBuffersOnlyWhereTheListsAreOn) {
   auto recorded = [](const Plan& p, const char* pass = "build_neighbour_lists") {
@@ -207,7 +207,7 @@ TEST(NeighbourListsPlan, PassAndBuffersOnlyWhereTheListsAreOn) {
       Scene s = tank(3, solver, Precision::float32, false);
       s.simulation.neighbour_lists = lists;
       Model m = make_model(s);
-      const bool on = lists == NeighbourLists::on || (lists == NeighbourLists::automatic && std::string(solver) != "wcsph");
+      const bool on = lists != NeighbourLists::off;
       SCOPED_TRACE(std::string(solver) + " lists " + std::to_string(int(lists)));
       EXPECT_EQ(m.neighbour_lists, on);
       Plan p = make_plan(m, 1000, 400, 64);
@@ -232,4 +232,46 @@ TEST(NeighbourListsPlan, PassAndBuffersOnlyWhereTheListsAreOn) {
   wide.simulation.neighbour_lists = NeighbourLists::on;
   wide.fluid.support = 12.0;
   EXPECT_THROW(make_model(wide), ModelError);
+}
+
+// Test scenes with every feature (surface tension, a sphere, an obstacle, probes, float64, a
+// support of 2.5; shifting, which re-lists after it moves the particles; continuity density),
+// under each solver: the frames after 10 steps are the grid's, array by array.
+TEST_F(GpuTest, FeatureScenesGiveTheGridsFramesWithTheLists) {
+  struct Case {
+    const char* path;
+    std::vector<std::string> sets;
+  };
+  const Case cases[] = {
+      {"tests/scenes/everything_2d.toml", {}},
+      {"tests/scenes/everything_2d.toml", {"simulation.solver=\"wcsph\"", "fluid.shifting=\"fickian\""}},
+      {"tests/scenes/everything_2d.toml", {"simulation.solver=\"dfsph\""}},
+      {"tests/scenes/everything_2d.toml", {"simulation.solver=\"wcsph\"", "fluid.density=\"continuity\"",
+                                            "fluid.density_diffusion=\"fourtakas\""}},
+      {"tests/scenes/tiny_3d.toml", {}},
+  };
+  for (const Case& c : cases) {
+    std::string what = c.path;
+    for (const auto& x : c.sets) what += " " + x;
+    SCOPED_TRACE(what);
+    std::vector<io::Frame> frames;
+    for (const char* lists : {"off", "on"}) {
+      auto sets = c.sets;
+      sets.push_back(std::string("simulation.neighbour_lists=\"") + lists + "\"");
+      Scene s = io::load_scene_file(test::source_path(c.path), sets);
+      Model m = make_model(s);
+      if (m.scene.simulation.precision == Precision::float64 && !ctx().info().float64) return;
+      Simulation sim(ctx(), m);
+      sim.initialize();
+      for (int k = 0; k < 10; ++k) sim.step(sim.next_dt().dt);
+      frames.push_back(sim.frame(0));
+    }
+    ASSERT_GT(frames[0].count(), 50u);
+    ASSERT_EQ(frames[1].points, frames[0].points);
+    ASSERT_EQ(frames[1].arrays.size(), frames[0].arrays.size());
+    for (size_t a = 0; a < frames[0].arrays.size(); ++a) {
+      EXPECT_EQ(frames[1].arrays[a].real, frames[0].arrays[a].real) << frames[0].arrays[a].name;
+      EXPECT_EQ(frames[1].arrays[a].integer, frames[0].arrays[a].integer) << frames[0].arrays[a].name;
+    }
+  }
 }

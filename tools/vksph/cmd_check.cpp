@@ -86,6 +86,11 @@ Command check_command() {
                   m.eos_stiffness);
       std::printf("grid       %u x %u x %u = %u cells of %g x %g x %g m\n", m.grid_dims[0], m.grid_dims[1],
                   m.grid_dims[2], m.cell_count, m.cell_size[0], m.cell_size[1], m.dimension == 3 ? m.cell_size[2] : 0.0);
+      if (m.neighbour_lists)
+        std::printf("neighbours listed once a step (simulation.neighbour_lists), %u slots per fluid particle\n",
+                    m.neighbour_capacity);
+      else
+        std::printf("neighbours through the grid in every loop (simulation.neighbour_lists off)\n");
       auto dt = sim.next_dt();
       std::printf("first dt   %g s, set by the %s limit\n", dt.dt, dt.limit.c_str());
       std::printf("viscosity  %s\n", m.viscosity_pass ? name_of(sc.fluid.viscosity_model) : "none (no viscosity pass)");
