@@ -88,9 +88,13 @@ TEST(Bench, QuickJsonHasSaneFields) {
   EXPECT_EQ(roof["compute_density"]["candidates_per_step"], roof["compute_forces"]["candidates_per_step"])
       << "the same loops";
   // 27 cells of side H hold 27 / (4 pi / 3) = 6.4 times the support sphere's volume (fewer at the
-  // free surface and walls, where both counts shrink).
-  EXPECT_GT(roof["compute_density"]["candidates_per_step"].get<double>(),
-            3.0 * roof["compute_density"]["neighbours_per_step"].get<double>());
+  // free surface and walls, where both counts shrink): the grid walk of build_neighbour_lists (on by
+  // default); the loops that read its lists visit their neighbours only.
+  ASSERT_TRUE(roof.contains("build_neighbour_lists"));
+  EXPECT_GT(roof["build_neighbour_lists"]["candidates_per_step"].get<double>(),
+            3.0 * roof["build_neighbour_lists"]["neighbours_per_step"].get<double>());
+  EXPECT_EQ(roof["compute_density"]["candidates_per_step"], roof["compute_density"]["neighbours_per_step"]);
+  EXPECT_EQ(roof["build_neighbour_lists"]["neighbours_per_step"], roof["compute_density"]["neighbours_per_step"]);
 
   ASSERT_EQ(j["sort"].size(), 1u);
   const auto& q = j["sort"][0];

@@ -452,7 +452,16 @@ TEST(PcisphPlan, BuffersAndPassesExistOnlyForPcisph) {
   EXPECT_FALSE(has(wc, "pressure_accel"));
   EXPECT_EQ(passes(wc).find("pcisph"), std::string::npos);
   EXPECT_NEAR(pc.fluid_bytes_per_particle() - wc.fluid_bytes_per_particle(), 32.0, 1e-9) << "two real4 per particle";
-  EXPECT_LE(pc.fluid_bytes_per_particle(), 192.0) << "issue #10 memory target for PCISPH float32";
+  // issue #10's target is the grid's memory; the step's neighbour lists (on by default, issue #20)
+  // add 56 slots and two counts per particle in 3D, paid for by 2.5x faster PCISPH steps
+  // (docs/BENCHMARKS.md, "Neighbour lists")
+  Scene grid_only = s;
+  grid_only.simulation.solver = solver_id("pcisph");
+  grid_only.simulation.neighbour_lists = NeighbourLists::off;
+  Plan pg = make_plan(make_model(grid_only), 1000, 100, 64);
+  EXPECT_LE(pg.fluid_bytes_per_particle(), 192.0) << "issue #10 memory target for PCISPH float32";
+  EXPECT_NEAR(pc.fluid_bytes_per_particle() - pg.fluid_bytes_per_particle(), 4.0 * 56 + 8, 1e-9)
+      << "the lists' slots and counts";
 }
 
 // The guard: a loop that keeps ending above eta warns once, then stops the run after

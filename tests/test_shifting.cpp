@@ -255,7 +255,14 @@ TEST_F(GpuTest, ShiftingPassesOnlyWhenAsked) {
       };
       EXPECT_EQ(has("compute_shift"), on) << row.name;
       EXPECT_EQ(has("apply_shift"), on) << row.name;
-      if (on) EXPECT_EQ(p.step_passes.back(), "apply_shift") << row.name << ": the step ends with the shift";
+      // the step ends with the shift (and, with the neighbour lists, the lists at the shifted positions)
+      if (on && m.neighbour_lists) {
+        ASSERT_GE(p.step_passes.size(), 2u);
+        EXPECT_EQ(p.step_passes[p.step_passes.size() - 2], "apply_shift") << row.name;
+        EXPECT_EQ(p.step_passes.back(), "build_neighbour_lists") << row.name;
+      } else if (on) {
+        EXPECT_EQ(p.step_passes.back(), "apply_shift") << row.name << ": the step ends with the shift";
+      }
       bool buffer = false;
       for (const auto& b : p.buffers) buffer |= b.name == "shift" || b.name == "shift_velocity";
       EXPECT_EQ(buffer, on) << row.name;
