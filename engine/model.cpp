@@ -295,6 +295,7 @@ Model make_model(const Scene& s) {
 
   sample_bodies(s, m);
   for (const Body& b : s.bodies) m.bodies_move |= m.boundary_particles && b.moves();
+  for (const Body& b : s.bodies) m.bodies_turn |= m.boundary_particles && b.turns();
   report_fill(s, m);
 
   const auto& f = s.fluid;

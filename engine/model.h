@@ -44,6 +44,7 @@ struct Model {
   bool boundary_particles = true;
   std::vector<std::vector<Vec3>> body_particles;  // per scene body: its boundary particles at rest
   bool bodies_move = false;    // a [[body]] has a motion: its particles are moved and re-sorted every step
+  bool bodies_turn = false;    // a moving [[body]] turns (Body::turns): WCSPH turns its wall particles' head_b with it
   std::vector<std::string> warnings;  // printed by vksph run and check (e.g. float32 far from the origin)
 };
 

@@ -534,8 +534,10 @@ std::vector<WallRestFluid> boundary_rest_fluid(const Model& m, const std::vector
     out[b].phi = sum;
     out[b].rho_h = rho_h;
     if (sum > 0)
-      for (int a = 0; a < 3; ++a)
-        out[b].head += s.fluid.rest_density * s.simulation.gravity[a] * (x[a] - centre[a] / sum);
+      for (int a = 0; a < 3; ++a) {
+        out[b].offset[a] = s.fluid.rest_density * (x[a] - centre[a] / sum);
+        out[b].head += s.simulation.gravity[a] * out[b].offset[a];
+      }
   }
   return out;
 }

@@ -58,6 +58,7 @@ inline constexpr double kWallMinRestShare = 0.01;
 // compute_wall_pressure's hydrostatic range ends.
 struct WallRestFluid {
   double phi = 0, head = 0, rho_h = 0;
+  Vec3 offset{};  // rho0 (x_b - xbar_b) [kg/m^2]: head = g . offset (turning bodies turn it, compute_wall_pressure)
 };
 double hydrostatic_wall_density(const Model& m);  // rho_h [kg/m^3]
 std::vector<WallRestFluid> boundary_rest_fluid(const Model& m, const std::vector<Vec3>& boundary);

@@ -111,6 +111,14 @@ struct Body {
   std::shared_ptr<const SolidSurface> surface;  // mesh: loaded and placed by io
   std::vector<MotionRow> table;                 // table: loaded by io
   bool moves() const { return motion != Motion::fixed; }
+  // its particles turn: rotate, flap, or a table with a non-zero angle
+  bool turns() const {
+    if (motion == Motion::rotate || motion == Motion::flap) return true;
+    if (motion == Motion::table)
+      for (const auto& r : table)
+        if (r.angle != 0) return true;
+    return false;
+  }
 };
 
 struct Probe {

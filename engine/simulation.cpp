@@ -85,6 +85,7 @@ PassConfig pass_config_of(const Model& m, const SolverTraits& t, const Solver& s
               {gpu::SPEC_INTEGRATE_ACCELERATION, t.integrate_acceleration ? 1u : 0u}};
   if (uint32_t open = s.domain.open_mask()) cfg.spec.push_back({gpu::SPEC_OPEN_FACES, open});
   if (m.bodies_move) cfg.spec.push_back({gpu::SPEC_BODIES_MOVE, 1u});  // (only then: other scenes' pipelines unchanged)
+  if (m.bodies_turn) cfg.spec.push_back({gpu::SPEC_BODIES_TURN, 1u});  // (turning bodies only)
   // only when it is on, so the other scenes' pipelines are what they were
   if (viscosity == gpu::VISCOSITY_ARTIFICIAL && m.boundary_particles && s.fluid.artificial_wall_friction)
     cfg.spec.push_back({gpu::SPEC_WALL_FRICTION, 1u});

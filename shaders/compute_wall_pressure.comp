@@ -28,13 +28,22 @@ layout(std430, binding = B_BOUNDARY_REST_FLUID) readonly buffer BRest { real4 bo
 layout(std430, binding = B_BOUNDARY_PRESSURE) writeonly buffer BPres { real2 boundary_pressure[]; };
 layout(std430, binding = B_BOUNDARY_PRESSURED) readonly buffer BList { uint pressured[]; };
 layout(std430, binding = B_BOUNDARY_ID) readonly buffer BIds { uint boundary_id[]; };  // BODIES_MOVE
+// Turning bodies (BODIES_TURN, bound only then): rho0 (x_b - xbar_b) at rest, the body of each
+// particle (reference w) and its pose.
+layout(constant_id = SPEC_BODIES_TURN) const uint BODIES_TURN = 0u;
+struct BodyMotion { VKSPH_BODY_MOTION_FIELDS(real4) };
+layout(std430, binding = B_BODY_REST_OFFSET) readonly buffer BOffset { real4 rest_offset[]; };
+layout(std430, binding = B_BODY_REFERENCE) readonly buffer Ref { real4 reference[]; };
+layout(std430, binding = B_BODY_MOTION) readonly buffer Motion { BodyMotion motion[]; };
 
 // One invocation per wall particle with phi_b > 0 (the list); the others (deep layers, obstacle
 // cores: no rest fluid within reach) keep (rho0, 0), written once at setup. With moving bodies
 // (BODIES_MOVE) the boundary is re-sorted every step: one invocation per boundary particle, its rest
 // fluid read by its make_boundary index (phi_b, head_b as at rest, carried with the body: the rest
 // fluid around a body particle moves with the body; exact for a translation along the walls it
-// touches), and those without rest fluid write (rho0, 0).
+// touches), and those without rest fluid write (rho0, 0). A turning body (BODIES_TURN) turns its rest
+// fluid with it: head_b = g . R (rho0 (x_b - xbar_b)) with the body's rotation R now (phi_b is the
+// same in the body's frame), exact for a body turning in fluid it does not leave.
 void main() {
   uint k = global_index();
   if (k >= pc.n) return;
@@ -43,6 +52,14 @@ void main() {
   else b = at = pressured[k];
   real4 rest = boundary_rest_fluid[at];
   real phi = rest.x, head = rest.y, rho_h = rest.z;
+  if (BODIES_TURN == 1u) {
+    uint body = uint(reference[at].w);
+    if (body > 0u) {
+      BodyMotion m = motion[body - 1u];
+      real3 o = rest_offset[at].xyz;
+      head = dot(P.gravity.xyz, real3(dot(m.rotation_x.xyz, o), dot(m.rotation_y.xyz, o), dot(m.rotation_z.xyz, o)));
+    }
+  }
   if (BODIES_MOVE == 1u && phi <= 0.0) {
     boundary_pressure[b] = real2(P.rest_density, 0.0);
     return;

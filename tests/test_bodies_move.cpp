@@ -235,6 +235,62 @@ TEST_F(MoveBodies, WallViscosityUsesTheBodysVelocity) {
   }
 }
 
+// A turning body's wall pressure (WCSPH): a 6 cm square block in still water 0.3 m deep turns about
+// its centre at 1 rad/s. Its centre is a symmetry point of the lattice, so after a quarter, half and
+// three quarters of a turn its particles are on the lattice points they had at rest. The fluid is
+// that lattice outside the block, at rest; it is the same configuration at t = 0, pi/2, pi and 3pi/2
+// within two supports of the block (the floor and the free surface are farther), and the pressure
+// force of the water on the block must be the same every time, to float32 round-off (symmetry, the
+// reference). A per-particle head_b kept from the rest pose is wrong on the turned block (at half a
+// turn the bottom layer carries the top layer's head: before head_b turned with the block, the
+// head's share of the force, 2.37 N/m down at rest, turned with the block, 2.37 N/m along +x at a
+// quarter turn, up at half a turn). The block's rigid velocity enters the
+// viscosity only, which body_loads does not include.
+TEST_F(MoveBodies, TurningBodysWallPressureTurnsWithIt) {
+  const double dx = 0.01, side = 0.06, cx = 0.2, cy = 0.15;
+  for (bool fp64 : {false, true}) {
+    Scene s = io::load_scene_text(
+        std::string("[simulation]\ndimension = 2\nend_time = 10.0\nprecision = \"") +
+            (fp64 ? "float64" : "float32") +
+            "\"\n[fluid]\nspacing = 0.01\n[[fluid.box]]\nmin = [0.0, 0.0]\nmax = [0.4, 0.3]\n"
+            "[domain]\nmin = [0.0, 0.0]\nmax = [0.4, 0.4]\n"
+            "[[body]]\nname = \"block\"\nmin = [0.17, 0.12]\nmax = [0.23, 0.18]\nmotion = \"rotate\"\n"
+            "center = [0.2, 0.15]\nangular_velocity = 1.0\n",
+        "<turning block>");
+    Model m = make_model(s);
+    ASSERT_TRUE(m.bodies_turn);
+    ParticleSet fluid;  // the plain lattice outside the block (no hydrostatic settling: it is not symmetric)
+    for (int j = 0; j < 30; ++j)
+      for (int i = 0; i < 40; ++i) {
+        const double x = (i + 0.5) * dx, y = (j + 0.5) * dx;
+        if (std::abs(x - cx) < side / 2 && std::abs(y - cy) < side / 2) continue;
+        fluid.position.push_back({x, y, 0});
+        fluid.velocity.push_back({0, 0, 0});
+      }
+    std::vector<uint32_t> ids(fluid.position.size());
+    for (uint32_t i = 0; i < ids.size(); ++i) ids[i] = i;
+    Simulation sim(ctx(), m, false, &fluid);
+    std::vector<Vec3> force;
+    for (int quarter = 0; quarter < 4; ++quarter) {
+      sim.set_clock(quarter * kPi / 2, 0);
+      sim.set_state(fluid.position, fluid.velocity, ids, {});
+      auto loads = sim.body_loads();
+      ASSERT_EQ(loads.size(), 1u);
+      force.push_back(loads[0].force);
+      std::printf("%s: block turned %3d deg: pressure force (%.5f, %.5f) N/m\n", fp64 ? "float64" : "float32",
+                  90 * quarter, loads[0].force[0], loads[0].force[1]);
+    }
+    // the force is a sum of pair terms of the size of the pressure on the block's perimeter,
+    // rho0 g (0.3 - cy) 4 side = 353 N/m; float32 keeps it to 1e-3 of that (the Tait EOS amplifies
+    // the density's round-off by 7 c^2 rho0; measured 0.09 N/m), float64 to 1e-9
+    const double scale = 1000 * 9.81 * (0.3 - cy) * 4 * side;
+    for (int q = 1; q < 4; ++q)
+      for (int c = 0; c < 2; ++c)
+        EXPECT_NEAR(force[q][c], force[0][c], (fp64 ? 1e-9 : 1e-3) * scale)
+            << 90 * q << " deg, component " << c << ": the same configuration";
+  }
+}
+
 // ---- scenes -------------------------------------------------------------------------------------
 
 std::string write_text(const std::string& path, const std::string& text) {
@@ -281,6 +337,15 @@ TEST(MovingBodiesPlan, TheMovePassAndItsBuffersExistOnlyWithAMovingBody) {
     EXPECT_FALSE(has(names(pf), "body_reference") || has(names(pf), "body_motion")) << row.name;
     // the static scene's plan is the one without the pass: same passes, less the move and the re-sort
     EXPECT_GT(pm.step_passes.size(), pf.step_passes.size()) << row.name;
+    // a body that only translates has no turned head_b; one that turns has it under WCSPH alone
+    EXPECT_FALSE(moving.bodies_turn) << row.name;
+    EXPECT_FALSE(has(names(pm), "body_rest_offset")) << row.name;
+    const std::string turning = piston_scene(dir, "", "motion = \"rotate\"\ncenter = [0.02, 0.15]\nangular_velocity = 0.1\n",
+                                             "turning.toml");
+    Model turns = make_model(io::load_scene_file(turning, {solver}));
+    ASSERT_TRUE(turns.bodies_turn);
+    EXPECT_EQ(has(names(make_plan(turns, 100, 200, 64)), "body_rest_offset"), row.name == std::string("wcsph"))
+        << row.name;
   }
 }
 

@@ -26,6 +26,10 @@ class Wcsph final : public Solver {
         // sorted indices of the wall particles with phi_b > 0: the ones compute_wall_pressure visits
         {.name = "boundary_pressured", .elem = Elem::u32, .per = Per::boundary,
          .binding = gpu::B_BOUNDARY_PRESSURED, .exists = walls},
+        // turning bodies: rho0 (x_b - xbar_b) at rest per boundary particle (make_boundary order),
+        // turned with the body by compute_wall_pressure (head_b = g . R offset)
+        {.name = "body_rest_offset", .elem = Elem::real4, .per = Per::boundary, .binding = gpu::B_BODY_REST_OFFSET,
+         .exists = [](const FieldScope& s) { return s.boundary > 0 && s.model.bodies_turn; }},
     };
   }
 
@@ -41,6 +45,13 @@ class Wcsph final : public Solver {
     }
     auto bytes = pack_reals(rest, e.real_bytes == 8);
     e.fields["boundary_rest_fluid"].upload(bytes.data(), bytes.size());
+    if (e.model.bodies_turn) {  // moving bodies: order[k] = k
+      std::vector<double> offset(4ull * e.boundary_count);
+      for (uint32_t k = 0; k < e.boundary_count; ++k)
+        for (int a = 0; a < 3; ++a) offset[4 * k + a] = rest_fluid[order[k]].offset[a];
+      auto ob = pack_reals(offset, e.real_bytes == 8);
+      e.fields["body_rest_offset"].upload(ob.data(), ob.size());
+    }
     if (!pressured.empty()) e.fields["boundary_pressured"].upload(pressured.data(), pressured.size() * 4);
     pressured_ = static_cast<uint32_t>(pressured.size());
   }

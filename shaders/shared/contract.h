@@ -37,6 +37,7 @@ VKSPH_CONST SPEC_TRANSPORT_VELOCITY = 16; // 1: compute_forces adds div A / rho,
 VKSPH_CONST SPEC_WALL_CONSTRAINT = 21; // 1: PCISPH/DFSPH wall particles solve a density constraint of their own (*.wall_constraint)
 VKSPH_CONST SPEC_OPEN_FACES = 24;     // bit 2a: the low face of axis a has no wall (outflow), bit 2a + 1: the high face
 VKSPH_CONST SPEC_BODIES_MOVE = 18;    // 1: a [[body]] moves: boundary particles have a velocity (B_BOUNDARY_VELOCITY) and are re-sorted every step
+VKSPH_CONST SPEC_BODIES_TURN = 17;    // 1: a [[body]] turns (rotate, flap, a table with angles): compute_wall_pressure turns head_b with it (B_BODY_REST_OFFSET)
 
 VKSPH_CONST KERNEL_CUBIC_SPLINE = 0;
 VKSPH_CONST KERNEL_WENDLAND_C2 = 1;
@@ -136,6 +137,7 @@ VKSPH_CONST B_BOUNDARY_VELOCITY = 48; // real4 per boundary particle (sorted): t
 VKSPH_CONST B_BODY_REFERENCE = 49;    // real4 per boundary particle (make_boundary order): position at rest, w = body (0 walls, k the k-th body)
 VKSPH_CONST B_BODY_MOTION = 50;       // BodyMotion per body: the pose and velocity at the time the boundary is moved to
 VKSPH_CONST B_BOUNDARY_ID = 51;       // uint per boundary particle (sorted): its make_boundary index
+VKSPH_CONST B_BODY_REST_OFFSET = 46;  // WCSPH, turning bodies: real4 per boundary particle (make_boundary order): rho0 (x_b - xbar_b) at rest [kg/m^2]
 // Continuity density (fluid.density = "continuity", engine/continuity.cpp).
 VKSPH_CONST B_DENSITY_PREVIOUS = 38; // real per fluid particle: the last step's density, in this step's sorted order
 VKSPH_CONST DENSITY_DIFFUSION_NONE = 0;
