@@ -484,5 +484,38 @@ TEST(MovingBodies, ResumeWithAMovingBodyIsBitwise) {
   }
 }
 
+// The shipped scenes with a moving body run end to end (shortened): the particle and boundary series,
+// one boundary VTU per frame, bodies.csv with the motion the scene asks for at each frame (the gate's
+// table lift, 0.5 a t^2 with a = 30 m/s^2 for t <= 0.05 s; the paddle's angle 3 rad/s t).
+TEST(MovingBodies, ShippedGateAndPaddleScenesRunToAPvd) {
+  struct Case {
+    const char* file;
+    double end;
+    int column;  // bodies.csv column checked against the formula
+    double (*expected)(double t);
+  } cases[] = {
+      {"scenes/gate_dam_break_2d.toml", 0.04, 3, [](double t) { return 0.5 * 30 * t * t; }},
+      {"scenes/rotating_paddle_2d.toml", 0.04, 6, [](double t) { return 3.0 * t; }},
+  };
+  for (const auto& c : cases) {
+    const std::string out = temp_dir(std::string("bodies_shipped_") + fs::path(c.file).stem().string()) + "/run";
+    char end[32];
+    std::snprintf(end, sizeof end, "%g", c.end);
+    auto r = run_cli("run " + test::source_path(c.file) + " -o " + out + " --quiet --set output.every=0.02 --set simulation.end_time=" + end);
+    ASSERT_EQ(r.status, 0) << c.file << ": " << r.output;
+    auto frames = io::PvdSeries::read_pvd(out + "/particles.pvd");
+    auto boundary = io::PvdSeries::read_pvd(out + "/boundary.pvd");
+    ASSERT_GE(frames.size(), 3u) << c.file;
+    EXPECT_EQ(boundary.size(), frames.size()) << c.file;
+    auto rows = test::read_csv_rows(out + "/bodies.csv");
+    ASSERT_EQ(rows.size(), frames.size() + 1) << c.file << ": a row per frame and body (one body)";
+    for (size_t k = 1; k < rows.size(); ++k) {
+      const double t = std::stod(rows[k][0]);
+      // the gate's table is linear between rows 0.01 s apart: within a chord of the parabola, a dt^2 / 8
+      EXPECT_NEAR(std::stod(rows[k][c.column]), c.expected(t), 30 * 0.01 * 0.01 / 8 + 1e-6) << c.file << " t " << t;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace vksph

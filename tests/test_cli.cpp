@@ -108,6 +108,14 @@ TEST(Cli, EveryExampleSceneChecks) {
     EXPECT_EQ(r.status, 0) << e.path() << ": " << r.output;
     EXPECT_NE(r.output.find("step passes"), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("B per fluid particle"), std::string::npos) << r.output;
+    // every [[body]] listed, by number and name, with its motion
+    Scene s = io::load_scene_file(e.path().string());
+    for (size_t k = 0; k < s.bodies.size(); ++k) {
+      char head[32];
+      std::snprintf(head, sizeof head, "body %-5zu ", k + 1);
+      const std::string line = std::string(head) + s.bodies[k].name + ": ";
+      EXPECT_NE(r.output.find(line), std::string::npos) << e.path() << " lists " << line << ": " << r.output;
+    }
   }
 }
 
