@@ -314,6 +314,10 @@ void Simulation::bind_fluid(gpu::Bindings& f) const {
   // compute_forces and integrate declare the transport velocity's a_b, read only under
   // SPEC_TRANSPORT_VELOCITY; without it the slot holds the acceleration array (never read there)
   if (!f.bound(gpu::B_TRANSPORT_ACCELERATION)) f.bind(gpu::B_TRANSPORT_ACCELERATION, fields_["acceleration"]);
+  // compute_wall_pressure declares the turning bodies' arrays, read only under SPEC_BODIES_TURN;
+  // without them the slots hold the acceleration array (never read there)
+  for (uint32_t b : {gpu::B_BODY_REST_OFFSET, gpu::B_BODY_REFERENCE, gpu::B_BODY_MOTION})
+    if (!f.bound(b)) f.bind(b, fields_["acceleration"]);
   grid_.bind(f);
 }
 

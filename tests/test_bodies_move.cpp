@@ -517,5 +517,71 @@ TEST(MovingBodies, ShippedGateAndPaddleScenesRunToAPvd) {
   }
 }
 
+// Newton's third law with bodies (issue 19): a tank whose floor and side walls are three static
+// [[body]]s, every domain face open (no wall particles, no no-penetration net: the bodies are all the
+// fluid meets); a 0.1 m x 0.2 m column collapses in it and hits the far wall. Step by step the
+// fluid's momentum change must be the impulse of gravity less that of the force the fluid puts on
+// the bodies (Simulation::body_loads, computed on the host from the state, the reaction of the wall
+// term): P(t_k) - P(t_{k-1}) = dt_k (M g - sum_b F_b(t_{k-1})) (symplectic Euler integrates the
+// accelerations of the state the step starts from), because every fluid-fluid pair force (pressure,
+// artificial viscosity) is antisymmetric. Bound: the round-off of the device's float32 (float64)
+// force sums, 1e-4 (1e-9) of the gravity impulse M g T. Mass: no particle leaves, none inactive.
+TEST_F(MoveBodies, BodyForceIsEqualAndOppositeToTheFluidsMomentumChange) {
+  for (bool fp64 : {false, true}) {
+    Scene s = io::load_scene_text(
+        std::string("[simulation]\ndimension = 2\nend_time = 1.0\nprecision = \"") + (fp64 ? "float64" : "float32") +
+            "\"\n[fluid]\nspacing = 0.01\nviscosity_model = \"artificial\"\nartificial_alpha = 0.02\n"
+            "[[fluid.box]]\nmin = [0.04, 0.04]\nmax = [0.14, 0.24]\n"
+            "[domain]\nmin = [0.0, 0.0]\nmax = [0.38, 0.5]\nopen = [\"-x\", \"+x\", \"-y\", \"+y\"]\n"
+            "[[body]]\nname = \"floor\"\nmin = [0.0, 0.0]\nmax = [0.38, 0.04]\n"
+            "[[body]]\nname = \"left\"\nmin = [0.0, 0.04]\nmax = [0.04, 0.46]\n"
+            "[[body]]\nname = \"right\"\nmin = [0.34, 0.04]\nmax = [0.38, 0.46]\n",
+        "<closed body tank>");
+    Model m = make_model(s);
+    Simulation sim(ctx(), m);
+    sim.initialize();
+    const uint32_t n = sim.fluid_count();
+    ASSERT_EQ(n, 200u);
+    const double M = m.mass * n, gy = s.simulation.gravity[1];
+    auto momentum = [&](uint32_t& active) {
+      io::Frame f = sim.frame(0);
+      const auto& v = test::point_array(f, "velocity").real;
+      Vec3 P{0, 0, 0};
+      for (size_t i = 0; i < f.count(); ++i)
+        for (int a = 0; a < 2; ++a) P[a] += m.mass * v[3 * i + a];
+      active = uint32_t(f.count());
+      return P;
+    };
+    auto solid_force = [&] {
+      Vec3 F{0, 0, 0};
+      for (const auto& l : sim.body_loads())
+        for (int a = 0; a < 2; ++a) F[a] += l.force[a];
+      return F;
+    };
+    uint32_t active = 0;
+    Vec3 P0 = momentum(active), F = solid_force(), impulse{0, 0, 0}, P = P0;
+    double worst = 0, peak_force = 0;
+    while (sim.time() < 0.15) {
+      const double dt = sim.next_dt().dt;
+      impulse[0] += -dt * F[0];
+      impulse[1] += dt * (M * gy - F[1]);
+      sim.step(dt);
+      P = momentum(active);
+      for (int a = 0; a < 2; ++a) worst = std::max(worst, std::abs(P[a] - P0[a] - impulse[a]));
+      F = solid_force();
+      peak_force = std::max(peak_force, std::hypot(F[0], F[1]));
+    }
+    const double T = sim.time(), scale = M * std::abs(gy) * T;
+    std::printf("%s: %llu steps to %.3f s: fluid momentum change (%.6f, %.6f) N s/m, impulse of gravity less the "
+                "bodies' load (%.6f, %.6f); largest gap %.3g of M g T = %.4f (peak load %.1f N/m)\n",
+                fp64 ? "float64" : "float32", (unsigned long long)sim.steps(), T, P[0] - P0[0], P[1] - P0[1],
+                impulse[0], impulse[1], worst, scale, peak_force);
+    EXPECT_GT(std::abs(P[0] - P0[0]), 0.1 * scale) << "the column is moving";
+    EXPECT_LT(worst, (fp64 ? 1e-9 : 1e-4) * scale);
+    EXPECT_EQ(active, n) << "no particle left the tank";
+    EXPECT_EQ(sim.outflow(), 0u);
+  }
+}
+
 }  // namespace
 }  // namespace vksph

@@ -11,7 +11,7 @@
 // symmetric modes; the first antisymmetric mode above w1 (k3 = 3 pi / L) is at 2.02 w1, forced 9x
 // weaker.
 // Affordable: spacing h/16 (L/40, 640 fluid particles), speed of sound 10 m/s (Mach < 0.02 for the
-// sloshing speeds, ~0.1 m/s; hydrostatic compression 2 %), 2 T1 driven plus 3 free periods.
+// sloshing speeds, ~0.1 m/s; hydrostatic compression 2 %), 2 T1 driven plus 4 free periods (about 2.5 minutes on lavapipe, two cores).
 // Label validation.
 #include <gtest/gtest.h>
 
@@ -33,7 +33,7 @@ constexpr double kPi = std::numbers::pi;
 TEST(Validation, SloshingTankOscillatesAtItsFirstNaturalMode) {
   const double g = 9.81, L = 0.5, h = 0.2, A = 0.004, wall = 0.04, gap = 0.01;
   const double k1 = kPi / L, w1 = std::sqrt(g * k1 * std::tanh(k1 * h)), T1 = 2 * kPi / w1;
-  const double drive = 2 * T1, end = drive + 3.2 * T1;
+  const double drive = 2 * T1, end = drive + 4.2 * T1;
   const std::string dir = test::temp_dir("validation_sloshing");
   {
     std::ofstream csv(dir + "/shake.csv");
