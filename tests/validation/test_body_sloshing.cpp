@@ -94,6 +94,48 @@ TEST(Validation, SloshingTankOscillatesAtItsFirstNaturalMode) {
   }
   ASSERT_GE(up.size(), 3u) << "at least two free periods";
   const double T = (up.back() - up.front()) / double(up.size() - 1);
+  // linear theory's amplitude for this drive (printed, not asserted: the bound of the issue is the
+  // mode's period): the odd modes a_n cos(k_n x), k_n = n pi / L, of the surface in the tank's frame
+  // obey a_n'' + w_n^2 a_n = 4 w_n^2 / (g L k_n^2) X'' (the dynamic condition with the potential X'' x
+  // projected on cos k_n x); RK4, X'' by central differences of the drive; the gauges'
+  // antisymmetric part is sum_n a_n cos(k_n (gl - x0)).
+  double linear = 0;
+  {
+    auto X = [&](double tt) {
+      if (tt <= 0 || tt >= drive) return 0.0;
+      const double sn = std::sin(kPi * tt / drive);
+      return A * std::sin(w1 * tt) * sn * sn;
+    };
+    auto Xdd = [&](double tt) {
+      const double e = 1e-4;
+      return (X(tt + e) - 2 * X(tt) + X(tt - e)) / (e * e);
+    };
+    const int modes = 3;
+    double a[modes] = {0, 0, 0}, b[modes] = {0, 0, 0}, kn[modes], wn[modes], cn[modes];
+    for (int m = 0; m < modes; ++m) {
+      kn[m] = (2 * m + 1) * kPi / L;
+      wn[m] = std::sqrt(g * kn[m] * std::tanh(kn[m] * h));
+      cn[m] = 4 * wn[m] * wn[m] / (g * L * kn[m] * kn[m]);
+    }
+    const double step = 1e-4;
+    for (double tt = 0; tt < end; tt += step) {
+      for (int m = 0; m < modes; ++m) {  // RK4 on (a, b = a')
+        auto f = [&](double ti, double ai) { return cn[m] * Xdd(ti) - wn[m] * wn[m] * ai; };
+        const double k1a = b[m], k1b = f(tt, a[m]);
+        const double k2a = b[m] + 0.5 * step * k1b, k2b = f(tt + 0.5 * step, a[m] + 0.5 * step * k1a);
+        const double k3a = b[m] + 0.5 * step * k2b, k3b = f(tt + 0.5 * step, a[m] + 0.5 * step * k2a);
+        const double k4a = b[m] + step * k3b, k4b = f(tt + step, a[m] + step * k3a);
+        a[m] += step / 6 * (k1a + 2 * k2a + 2 * k3a + k4a);
+        b[m] += step / 6 * (k1b + 2 * k2b + 2 * k3b + k4b);
+      }
+      if (tt > drive) {
+        double e = 0;
+        for (int m = 0; m < modes; ++m) e += a[m] * std::cos(kn[m] * (gl - x0));
+        linear = std::max(linear, std::abs(e));
+      }
+    }
+  }
+  std::printf("sloshing: linear theory's free antisymmetric amplitude at the gauges %.1f mm\n", linear * 1e3);
   std::printf("sloshing: L %.2f m, h %.2f m, A %.1f mm: T1 = %.4f s (w1 %.3f rad/s); free period %.4f s over %zu "
               "periods (%+.1f %%), antisymmetric amplitude %.1f mm (driven peak %.1f mm), wall %.0f s\n",
               L, h, A * 1e3, T1, w1, T, up.size() - 1, 100 * (T / T1 - 1), amplitude * 1e3, peak_driven * 1e3, wall_s);
