@@ -291,6 +291,53 @@ TEST_F(MoveBodies, TurningBodysWallPressureTurnsWithIt) {
   }
 }
 
+// The same in 3D about a horizontal axis (x): a 4 cm cube (2 x 2 x 2 particles) centred at a lattice
+// symmetry point in still water 0.22 m deep, dx 0.02, turned by quarter turns about x at 1 rad/s; the
+// walls and the free surface are at least two supports away from the cube.
+TEST_F(MoveBodies, TurningBodysWallPressureTurnsWithItIn3D) {
+  const double dx = 0.02, side = 0.04, c = 0.1, depth = 0.22;
+  for (bool fp64 : {false, true}) {
+    Scene s = io::load_scene_text(
+        std::string("[simulation]\ndimension = 3\nend_time = 10.0\nprecision = \"") + (fp64 ? "float64" : "float32") +
+            "\"\n[fluid]\nspacing = 0.02\n[[fluid.box]]\nmin = [0.0, 0.0, 0.0]\nmax = [0.2, 0.22, 0.2]\n"
+            "[domain]\nmin = [0.0, 0.0, 0.0]\nmax = [0.2, 0.24, 0.2]\n"
+            "[[body]]\nname = \"cube\"\nmin = [0.08, 0.08, 0.08]\nmax = [0.12, 0.12, 0.12]\nmotion = \"rotate\"\n"
+            "center = [0.1, 0.1, 0.1]\naxis = [1.0, 0.0, 0.0]\nangular_velocity = 1.0\n",
+        "<turning cube>");
+    Model m = make_model(s);
+    ASSERT_TRUE(m.bodies_turn);
+    ParticleSet fluid;
+    for (int k = 0; k < 10; ++k)
+      for (int j = 0; j < 11; ++j)
+        for (int i = 0; i < 10; ++i) {
+          const Vec3 x{(i + 0.5) * dx, (j + 0.5) * dx, (k + 0.5) * dx};
+          if (std::abs(x[0] - c) < side / 2 && std::abs(x[1] - c) < side / 2 && std::abs(x[2] - c) < side / 2) continue;
+          fluid.position.push_back(x);
+          fluid.velocity.push_back({0, 0, 0});
+        }
+    ASSERT_EQ(fluid.position.size(), 1092u);
+    std::vector<uint32_t> ids(fluid.position.size());
+    for (uint32_t i = 0; i < ids.size(); ++i) ids[i] = i;
+    Simulation sim(ctx(), m, false, &fluid);
+    std::vector<Vec3> force;
+    for (int quarter = 0; quarter < 4; ++quarter) {
+      sim.set_clock(quarter * kPi / 2, 0);
+      sim.set_state(fluid.position, fluid.velocity, ids, {});
+      auto loads = sim.body_loads();
+      ASSERT_EQ(loads.size(), 1u);
+      force.push_back(loads[0].force);
+      std::printf("%s: cube turned %3d deg about x: pressure force (%.5f, %.5f, %.5f) N\n", fp64 ? "float64" : "float32",
+                  90 * quarter, loads[0].force[0], loads[0].force[1], loads[0].force[2]);
+    }
+    // the pressure on the cube's surface, rho0 g (depth - c) 6 side^2 = 11.3 N, as the scale
+    const double scale = 1000 * 9.81 * (depth - c) * 6 * side * side;
+    for (int q = 1; q < 4; ++q)
+      for (int a = 0; a < 3; ++a)
+        EXPECT_NEAR(force[q][a], force[0][a], (fp64 ? 1e-9 : 1e-3) * scale)
+            << 90 * q << " deg, component " << a << ": the same configuration";
+  }
+}
+
 // ---- scenes -------------------------------------------------------------------------------------
 
 std::string write_text(const std::string& path, const std::string& text) {
