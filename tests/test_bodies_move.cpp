@@ -561,6 +561,20 @@ TEST(MovingBodies, ShippedGateAndPaddleScenesRunToAPvd) {
       // the gate's table is linear between rows 0.01 s apart: within a chord of the parabola, a dt^2 / 8
       EXPECT_NEAR(std::stod(rows[k][c.column]), c.expected(t), 30 * 0.01 * 0.01 / 8 + 1e-6) << c.file << " t " << t;
     }
+    if (std::string(c.file).find("gate") != std::string::npos) {
+      // the water leaves under the gate, not through it: a particle past the gate's far face
+      // (x = 0.1606 m) crossed below the gate's bottom, at most y_g = 0.5 a t^2 = 0.024 m by t = 0.04 s,
+      // and has risen since at most by sqrt(2 g H) t = 2.39 m/s x 0.04 s (H = 0.292 m, the column)
+      io::Frame f = io::read_vtu(out + "/" + frames.back().file);
+      const double bound = 0.5 * 30 * c.end * c.end + std::sqrt(2 * 9.81 * 0.292) * c.end;
+      int past = 0;
+      for (size_t i = 0; i < f.count(); ++i)
+        if (f.points[3 * i] > 0.1606) {
+          ++past;
+          EXPECT_LT(f.points[3 * i + 1], bound) << "particle " << i << " past the gate at y = " << f.points[3 * i + 1];
+        }
+      std::printf("gate: %d particles past the gate at t = %.2f s\n", past, c.end);
+    }
   }
 }
 
