@@ -128,7 +128,11 @@ std::string scene_reference_markdown() {
        "made by `tools/dev/make_obstacle_stl.cpp` from VTK's sources), in a tank with an open top | "
        "qualitative |\n"
        "| `piston_wave_tank_2d.toml` | a piston wave maker (a moving body) making waves H = 0.03 m, T = 1 s in "
-       "a 4 m flume, two height gauges | linear wave theory for the Biesel stroke (H, wavelength) |\n\n";
+       "a 4 m flume, two height gauges | linear wave theory for the Biesel stroke (H, wavelength) |\n"
+       "| `gate_dam_break_2d.toml` | a dam break released by a gate that a `table` motion lifts "
+       "(`gate_dam_break_2d_lift.csv`, 1.5 m/s) | qualitative |\n"
+       "| `rotating_paddle_2d.toml` | a blade turning at 3 rad/s in a closed tank (a `rotate` body), its torque "
+       "in bodies.csv | qualitative |\n\n";
 
   o << "## Rules\n\n"
        "- Required: `simulation.dimension`, `simulation.end_time`, `fluid.spacing`, at least one "
