@@ -85,6 +85,7 @@ PassConfig pass_config_of(const Model& m, const SolverTraits& t, const Solver& s
               {gpu::SPEC_INTEGRATE_ACCELERATION, t.integrate_acceleration ? 1u : 0u}};
   if (uint32_t open = s.domain.open_mask()) cfg.spec.push_back({gpu::SPEC_OPEN_FACES, open});
   if (m.bodies_move) cfg.spec.push_back({gpu::SPEC_BODIES_MOVE, 1u});  // (only then: other scenes' pipelines unchanged)
+  if (m.bodies_turn) cfg.spec.push_back({gpu::SPEC_BODIES_TURN, 1u});  // (turning bodies only)
   // only when it is on, so the other scenes' pipelines are what they were
   if (viscosity == gpu::VISCOSITY_ARTIFICIAL && m.boundary_particles && s.fluid.artificial_wall_friction)
     cfg.spec.push_back({gpu::SPEC_WALL_FRICTION, 1u});
@@ -327,6 +328,10 @@ void Simulation::bind_fluid(gpu::Bindings& f) const {
   // compute_forces and integrate declare the transport velocity's a_b, read only under
   // SPEC_TRANSPORT_VELOCITY; without it the slot holds the acceleration array (never read there)
   if (!f.bound(gpu::B_TRANSPORT_ACCELERATION)) f.bind(gpu::B_TRANSPORT_ACCELERATION, fields_["acceleration"]);
+  // compute_wall_pressure declares the turning bodies' arrays, read only under SPEC_BODIES_TURN;
+  // without them the slots hold the acceleration array (never read there)
+  for (uint32_t b : {gpu::B_BODY_REST_OFFSET, gpu::B_BODY_REFERENCE, gpu::B_BODY_MOTION})
+    if (!f.bound(b)) f.bind(b, fields_["acceleration"]);
   grid_.bind(f);
 }
 

@@ -235,6 +235,109 @@ TEST_F(MoveBodies, WallViscosityUsesTheBodysVelocity) {
   }
 }
 
+// A turning body's wall pressure (WCSPH): a 6 cm square block in still water 0.3 m deep turns about
+// its centre at 1 rad/s. Its centre is a symmetry point of the lattice, so after a quarter, half and
+// three quarters of a turn its particles are on the lattice points they had at rest. The fluid is
+// that lattice outside the block, at rest; it is the same configuration at t = 0, pi/2, pi and 3pi/2
+// within two supports of the block (the floor and the free surface are farther), and the pressure
+// force of the water on the block must be the same every time, to float32 round-off (symmetry, the
+// reference). A per-particle head_b kept from the rest pose is wrong on the turned block (at half a
+// turn the bottom layer carries the top layer's head: before head_b turned with the block, the
+// head's share of the force, 2.37 N/m down at rest, turned with the block, 2.37 N/m along +x at a
+// quarter turn, up at half a turn). The block's rigid velocity enters the
+// viscosity only, which body_loads does not include.
+TEST_F(MoveBodies, TurningBodysWallPressureTurnsWithIt) {
+  const double dx = 0.01, side = 0.06, cx = 0.2, cy = 0.15;
+  for (bool fp64 : {false, true}) {
+    Scene s = io::load_scene_text(
+        std::string("[simulation]\ndimension = 2\nend_time = 10.0\nprecision = \"") +
+            (fp64 ? "float64" : "float32") +
+            "\"\n[fluid]\nspacing = 0.01\n[[fluid.box]]\nmin = [0.0, 0.0]\nmax = [0.4, 0.3]\n"
+            "[domain]\nmin = [0.0, 0.0]\nmax = [0.4, 0.4]\n"
+            "[[body]]\nname = \"block\"\nmin = [0.17, 0.12]\nmax = [0.23, 0.18]\nmotion = \"rotate\"\n"
+            "center = [0.2, 0.15]\nangular_velocity = 1.0\n",
+        "<turning block>");
+    Model m = make_model(s);
+    ASSERT_TRUE(m.bodies_turn);
+    ParticleSet fluid;  // the plain lattice outside the block (no hydrostatic settling: it is not symmetric)
+    for (int j = 0; j < 30; ++j)
+      for (int i = 0; i < 40; ++i) {
+        const double x = (i + 0.5) * dx, y = (j + 0.5) * dx;
+        if (std::abs(x - cx) < side / 2 && std::abs(y - cy) < side / 2) continue;
+        fluid.position.push_back({x, y, 0});
+        fluid.velocity.push_back({0, 0, 0});
+      }
+    std::vector<uint32_t> ids(fluid.position.size());
+    for (uint32_t i = 0; i < ids.size(); ++i) ids[i] = i;
+    Simulation sim(ctx(), m, false, &fluid);
+    std::vector<Vec3> force;
+    for (int quarter = 0; quarter < 4; ++quarter) {
+      sim.set_clock(quarter * kPi / 2, 0);
+      sim.set_state(fluid.position, fluid.velocity, ids, {});
+      auto loads = sim.body_loads();
+      ASSERT_EQ(loads.size(), 1u);
+      force.push_back(loads[0].force);
+      std::printf("%s: block turned %3d deg: pressure force (%.5f, %.5f) N/m\n", fp64 ? "float64" : "float32",
+                  90 * quarter, loads[0].force[0], loads[0].force[1]);
+    }
+    // the force is a sum of pair terms of the size of the pressure on the block's perimeter,
+    // rho0 g (0.3 - cy) 4 side = 353 N/m; float32 keeps it to 1e-3 of that (the Tait EOS amplifies
+    // the density's round-off by 7 c^2 rho0; measured 0.09 N/m), float64 to 1e-9
+    const double scale = 1000 * 9.81 * (0.3 - cy) * 4 * side;
+    for (int q = 1; q < 4; ++q)
+      for (int c = 0; c < 2; ++c)
+        EXPECT_NEAR(force[q][c], force[0][c], (fp64 ? 1e-9 : 1e-3) * scale)
+            << 90 * q << " deg, component " << c << ": the same configuration";
+  }
+}
+
+// The same in 3D about a horizontal axis (x): a 4 cm cube (2 x 2 x 2 particles) centred at a lattice
+// symmetry point in still water 0.22 m deep, dx 0.02, turned by quarter turns about x at 1 rad/s; the
+// walls and the free surface are at least two supports away from the cube.
+TEST_F(MoveBodies, TurningBodysWallPressureTurnsWithItIn3D) {
+  const double dx = 0.02, side = 0.04, c = 0.1, depth = 0.22;
+  for (bool fp64 : {false, true}) {
+    Scene s = io::load_scene_text(
+        std::string("[simulation]\ndimension = 3\nend_time = 10.0\nprecision = \"") + (fp64 ? "float64" : "float32") +
+            "\"\n[fluid]\nspacing = 0.02\n[[fluid.box]]\nmin = [0.0, 0.0, 0.0]\nmax = [0.2, 0.22, 0.2]\n"
+            "[domain]\nmin = [0.0, 0.0, 0.0]\nmax = [0.2, 0.24, 0.2]\n"
+            "[[body]]\nname = \"cube\"\nmin = [0.08, 0.08, 0.08]\nmax = [0.12, 0.12, 0.12]\nmotion = \"rotate\"\n"
+            "center = [0.1, 0.1, 0.1]\naxis = [1.0, 0.0, 0.0]\nangular_velocity = 1.0\n",
+        "<turning cube>");
+    Model m = make_model(s);
+    ASSERT_TRUE(m.bodies_turn);
+    ParticleSet fluid;
+    for (int k = 0; k < 10; ++k)
+      for (int j = 0; j < 11; ++j)
+        for (int i = 0; i < 10; ++i) {
+          const Vec3 x{(i + 0.5) * dx, (j + 0.5) * dx, (k + 0.5) * dx};
+          if (std::abs(x[0] - c) < side / 2 && std::abs(x[1] - c) < side / 2 && std::abs(x[2] - c) < side / 2) continue;
+          fluid.position.push_back(x);
+          fluid.velocity.push_back({0, 0, 0});
+        }
+    ASSERT_EQ(fluid.position.size(), 1092u);
+    std::vector<uint32_t> ids(fluid.position.size());
+    for (uint32_t i = 0; i < ids.size(); ++i) ids[i] = i;
+    Simulation sim(ctx(), m, false, &fluid);
+    std::vector<Vec3> force;
+    for (int quarter = 0; quarter < 4; ++quarter) {
+      sim.set_clock(quarter * kPi / 2, 0);
+      sim.set_state(fluid.position, fluid.velocity, ids, {});
+      auto loads = sim.body_loads();
+      ASSERT_EQ(loads.size(), 1u);
+      force.push_back(loads[0].force);
+      std::printf("%s: cube turned %3d deg about x: pressure force (%.5f, %.5f, %.5f) N\n", fp64 ? "float64" : "float32",
+                  90 * quarter, loads[0].force[0], loads[0].force[1], loads[0].force[2]);
+    }
+    // the pressure on the cube's surface, rho0 g (depth - c) 6 side^2 = 11.3 N, as the scale
+    const double scale = 1000 * 9.81 * (depth - c) * 6 * side * side;
+    for (int q = 1; q < 4; ++q)
+      for (int a = 0; a < 3; ++a)
+        EXPECT_NEAR(force[q][a], force[0][a], (fp64 ? 1e-9 : 1e-3) * scale)
+            << 90 * q << " deg, component " << a << ": the same configuration";
+  }
+}
+
 // ---- scenes -------------------------------------------------------------------------------------
 
 std::string write_text(const std::string& path, const std::string& text) {
@@ -281,6 +384,15 @@ TEST(MovingBodiesPlan, TheMovePassAndItsBuffersExistOnlyWithAMovingBody) {
     EXPECT_FALSE(has(names(pf), "body_reference") || has(names(pf), "body_motion")) << row.name;
     // the static scene's plan is the one without the pass: same passes, less the move and the re-sort
     EXPECT_GT(pm.step_passes.size(), pf.step_passes.size()) << row.name;
+    // a body that only translates has no turned head_b; one that turns has it under WCSPH alone
+    EXPECT_FALSE(moving.bodies_turn) << row.name;
+    EXPECT_FALSE(has(names(pm), "body_rest_offset")) << row.name;
+    const std::string turning = piston_scene(dir, "", "motion = \"rotate\"\ncenter = [0.02, 0.15]\nangular_velocity = 0.1\n",
+                                             "turning.toml");
+    Model turns = make_model(io::load_scene_file(turning, {solver}));
+    ASSERT_TRUE(turns.bodies_turn);
+    EXPECT_EQ(has(names(make_plan(turns, 100, 200, 64)), "body_rest_offset"), row.name == std::string("wcsph"))
+        << row.name;
   }
 }
 
@@ -416,6 +528,119 @@ TEST(MovingBodies, ResumeWithAMovingBodyIsBitwise) {
     }
     EXPECT_EQ(test::read_csv_rows(r.straight_dir + "/bodies.csv"), test::read_csv_rows(r.resumed_dir + "/bodies.csv"))
         << solver;
+  }
+}
+
+// The shipped scenes with a moving body run end to end (shortened): the particle and boundary series,
+// one boundary VTU per frame, bodies.csv with the motion the scene asks for at each frame (the gate's
+// table lift, 0.5 a t^2 with a = 30 m/s^2 for t <= 0.05 s; the paddle's angle 3 rad/s t).
+TEST(MovingBodies, ShippedGateAndPaddleScenesRunToAPvd) {
+  struct Case {
+    const char* file;
+    double end;
+    int column;  // bodies.csv column checked against the formula
+    double (*expected)(double t);
+  } cases[] = {
+      {"scenes/gate_dam_break_2d.toml", 0.04, 3, [](double t) { return 0.5 * 30 * t * t; }},
+      {"scenes/rotating_paddle_2d.toml", 0.04, 6, [](double t) { return 3.0 * t; }},
+  };
+  for (const auto& c : cases) {
+    const std::string out = temp_dir(std::string("bodies_shipped_") + fs::path(c.file).stem().string()) + "/run";
+    char end[32];
+    std::snprintf(end, sizeof end, "%g", c.end);
+    auto r = run_cli("run " + test::source_path(c.file) + " -o " + out + " --quiet --set output.every=0.02 --set simulation.end_time=" + end);
+    ASSERT_EQ(r.status, 0) << c.file << ": " << r.output;
+    auto frames = io::PvdSeries::read_pvd(out + "/particles.pvd");
+    auto boundary = io::PvdSeries::read_pvd(out + "/boundary.pvd");
+    ASSERT_GE(frames.size(), 3u) << c.file;
+    EXPECT_EQ(boundary.size(), frames.size()) << c.file;
+    auto rows = test::read_csv_rows(out + "/bodies.csv");
+    ASSERT_EQ(rows.size(), frames.size() + 1) << c.file << ": a row per frame and body (one body)";
+    for (size_t k = 1; k < rows.size(); ++k) {
+      const double t = std::stod(rows[k][0]);
+      // the gate's table is linear between rows 0.01 s apart: within a chord of the parabola, a dt^2 / 8
+      EXPECT_NEAR(std::stod(rows[k][c.column]), c.expected(t), 30 * 0.01 * 0.01 / 8 + 1e-6) << c.file << " t " << t;
+    }
+    if (std::string(c.file).find("gate") != std::string::npos) {
+      // the water leaves under the gate, not through it: a particle past the gate's far face
+      // (x = 0.1606 m) crossed below the gate's bottom, at most y_g = 0.5 a t^2 = 0.024 m by t = 0.04 s,
+      // and has risen since at most by sqrt(2 g H) t = 2.39 m/s x 0.04 s (H = 0.292 m, the column)
+      io::Frame f = io::read_vtu(out + "/" + frames.back().file);
+      const double bound = 0.5 * 30 * c.end * c.end + std::sqrt(2 * 9.81 * 0.292) * c.end;
+      int past = 0;
+      for (size_t i = 0; i < f.count(); ++i)
+        if (f.points[3 * i] > 0.1606) {
+          ++past;
+          EXPECT_LT(f.points[3 * i + 1], bound) << "particle " << i << " past the gate at y = " << f.points[3 * i + 1];
+        }
+      std::printf("gate: %d particles past the gate at t = %.2f s\n", past, c.end);
+    }
+  }
+}
+
+// Newton's third law with bodies (issue 19): a tank whose floor and side walls are three static
+// [[body]]s, every domain face open (no wall particles, no no-penetration net: the bodies are all the
+// fluid meets); a 0.1 m x 0.2 m column collapses in it and hits the far wall. Step by step the
+// fluid's momentum change must be the impulse of gravity less that of the force the fluid puts on
+// the bodies (Simulation::body_loads, computed on the host from the state, the reaction of the wall
+// term): P(t_k) - P(t_{k-1}) = dt_k (M g - sum_b F_b(t_{k-1})) (symplectic Euler integrates the
+// accelerations of the state the step starts from), because every fluid-fluid pair force (pressure,
+// artificial viscosity) is antisymmetric. Bound: the round-off of the device's float32 (float64)
+// force sums, 1e-4 (1e-9) of the gravity impulse M g T. Mass: no particle leaves, none inactive.
+TEST_F(MoveBodies, BodyForceIsEqualAndOppositeToTheFluidsMomentumChange) {
+  for (bool fp64 : {false, true}) {
+    Scene s = io::load_scene_text(
+        std::string("[simulation]\ndimension = 2\nend_time = 1.0\nprecision = \"") + (fp64 ? "float64" : "float32") +
+            "\"\n[fluid]\nspacing = 0.01\nviscosity_model = \"artificial\"\nartificial_alpha = 0.02\n"
+            "[[fluid.box]]\nmin = [0.04, 0.04]\nmax = [0.14, 0.24]\n"
+            "[domain]\nmin = [0.0, 0.0]\nmax = [0.38, 0.5]\nopen = [\"-x\", \"+x\", \"-y\", \"+y\"]\n"
+            "[[body]]\nname = \"floor\"\nmin = [0.0, 0.0]\nmax = [0.38, 0.04]\n"
+            "[[body]]\nname = \"left\"\nmin = [0.0, 0.04]\nmax = [0.04, 0.46]\n"
+            "[[body]]\nname = \"right\"\nmin = [0.34, 0.04]\nmax = [0.38, 0.46]\n",
+        "<closed body tank>");
+    Model m = make_model(s);
+    Simulation sim(ctx(), m);
+    sim.initialize();
+    const uint32_t n = sim.fluid_count();
+    ASSERT_EQ(n, 200u);
+    const double M = m.mass * n, gy = s.simulation.gravity[1];
+    auto momentum = [&](uint32_t& active) {
+      io::Frame f = sim.frame(0);
+      const auto& v = test::point_array(f, "velocity").real;
+      Vec3 P{0, 0, 0};
+      for (size_t i = 0; i < f.count(); ++i)
+        for (int a = 0; a < 2; ++a) P[a] += m.mass * v[3 * i + a];
+      active = uint32_t(f.count());
+      return P;
+    };
+    auto solid_force = [&] {
+      Vec3 F{0, 0, 0};
+      for (const auto& l : sim.body_loads())
+        for (int a = 0; a < 2; ++a) F[a] += l.force[a];
+      return F;
+    };
+    uint32_t active = 0;
+    Vec3 P0 = momentum(active), F = solid_force(), impulse{0, 0, 0}, P = P0;
+    double worst = 0, peak_force = 0;
+    while (sim.time() < 0.15) {
+      const double dt = sim.next_dt().dt;
+      impulse[0] += -dt * F[0];
+      impulse[1] += dt * (M * gy - F[1]);
+      sim.step(dt);
+      P = momentum(active);
+      for (int a = 0; a < 2; ++a) worst = std::max(worst, std::abs(P[a] - P0[a] - impulse[a]));
+      F = solid_force();
+      peak_force = std::max(peak_force, std::hypot(F[0], F[1]));
+    }
+    const double T = sim.time(), scale = M * std::abs(gy) * T;
+    std::printf("%s: %llu steps to %.3f s: fluid momentum change (%.6f, %.6f) N s/m, impulse of gravity less the "
+                "bodies' load (%.6f, %.6f); largest gap %.3g of M g T = %.4f (peak load %.1f N/m)\n",
+                fp64 ? "float64" : "float32", (unsigned long long)sim.steps(), T, P[0] - P0[0], P[1] - P0[1],
+                impulse[0], impulse[1], worst, scale, peak_force);
+    EXPECT_GT(std::abs(P[0] - P0[0]), 0.1 * scale) << "the column is moving";
+    EXPECT_LT(worst, (fp64 ? 1e-9 : 1e-4) * scale);
+    EXPECT_EQ(active, n) << "no particle left the tank";
+    EXPECT_EQ(sim.outflow(), 0u);
   }
 }
 
