@@ -241,6 +241,7 @@ std::vector<Key> build_keys() {
                                   "particle has 4-byte slots for 1.5 times the lattice's neighbours (56 in 3D, 24 in "
                                   "2D at support 2: +232 / +104 bytes per particle); PCISPH's predicted-density "
                                   "loop stays on the grid"}));
+  k.back().omit_default = true;  // (added later, same results: existing scenes keep their resolved JSON and hash)
   // [time_step]
   k.push_back(key("time_step", "mode", AT(s.time_step.mode),
                   {.allowed = {"adaptive", "fixed"},
