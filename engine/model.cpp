@@ -138,6 +138,27 @@ const char* name_of(ViscosityModel v) {
   return "?";
 }
 
+std::vector<Vec3> lattice_offsets(const Model& m) {
+  std::vector<Vec3> out;
+  if (m.hexagonal) {
+    const int n = static_cast<int>(std::ceil(m.support / std::min(m.hex_a, m.hex_b))) + 2;
+    for (int c = -n; c <= n; ++c)
+      for (int k = -n; k <= n; ++k) {
+        Vec3 r{c * m.hex_b, (k + 0.5 * (c & 1)) * m.hex_a, 0.0};
+        if (norm3(r) < m.support) out.push_back(r);
+      }
+    return out;
+  }
+  const int d = m.dimension, n = static_cast<int>(std::ceil(m.support / m.spacing)) + 1;
+  for (int z = (d == 3 ? -n : 0); z <= (d == 3 ? n : 0); ++z)
+    for (int y = -n; y <= n; ++y)
+      for (int x = -n; x <= n; ++x) {
+        Vec3 r{x * m.spacing, y * m.spacing, z * m.spacing};
+        if (norm3(r) < m.support) out.push_back(r);
+      }
+  return out;
+}
+
 Model make_model(const Scene& s) {
   Model m;
   m.scene = s;
@@ -148,6 +169,26 @@ Model make_model(const Scene& s) {
   m.smoothing_length = m.support / 2.0;
   m.kernel = kernel_constants(s.simulation.kernel, d, m.support);
   double sum = lattice_kernel_sum(s.simulation.kernel, m.kernel, d, m.spacing);
+  // The hexagonal lattice (fluid.lattice; auto: the solvers that hold rho0 against compression only,
+  // PCISPH and DFSPH, where the scene allows it). Their constraint does not resist a column of the
+  // square lattice sliding by half a spacing against its neighbours (its kernel sum falls from 1.0009
+  // to 0.9975 at support 2, to the hexagonal 0.9971 when the columns also close up), so gravity settles
+  // the fluid into that room and a tank at rest rings (docs/PHYSICS.md); the hexagonal arrangement is
+  // the one of least kernel sum at a given number density, so no rearrangement makes room.
+  m.hexagonal = s.fluid.lattice == Lattice::hexagonal ||
+                (s.fluid.lattice == Lattice::automatic && !solver_row(s.simulation.solver).traits.compressed_start &&
+                 !hexagonal_lattice_unsupported(s));
+  if (m.hexagonal) {
+    // equal number density to the square lattice (a b = dx^2, b = a sqrt(3) / 2), fitted to the domain
+    const double a0 = m.spacing * std::sqrt(2.0 / std::sqrt(3.0)), b0 = a0 * std::sqrt(3.0) / 2.0;
+    const double width = s.domain.max[0] - s.domain.min[0], height = s.domain.max[1] - s.domain.min[1];
+    m.hex_columns = std::max(1, static_cast<int>(std::lround(width / b0)));
+    m.hex_rows = std::max(1, static_cast<int>(std::lround(height / a0)));
+    m.hex_b = width / m.hex_columns;
+    m.hex_a = height / m.hex_rows;
+    sum = 0.0;
+    for (const Vec3& r : lattice_offsets(m)) sum += kernel_w(s.simulation.kernel, m.kernel, norm3(r));
+  }
   m.lattice_sum = sum * std::pow(m.spacing, d);
   m.mass = s.fluid.rest_density / sum;
   m.boundary_volume = 1.0 / sum;

@@ -26,6 +26,12 @@ struct Model {
   double support = 0.0;        // H [m]
   double smoothing_length = 0; // h = H / 2
   KernelConstants kernel;
+  // The hexagonal lattice (fluid.lattice; 2D): columns hex_b apart along x, points hex_a apart along y
+  // in a column, odd columns raised by hex_a / 2, fitted to the domain (hex_columns x hex_rows points):
+  // x = xmin + (c + 1/2) hex_b, y = ymin + (k + 1/4 + (c odd) / 2) hex_a; the walls continue it.
+  bool hexagonal = false;
+  double hex_a = 0.0, hex_b = 0.0;
+  int hex_columns = 0, hex_rows = 0;
   double lattice_sum = 0.0;    // sum_j W dx^d on the initial lattice (1 for an exact kernel)
   double mass = 0.0;           // rho0 / sum_j W: the lattice starts at exactly rest density
   double boundary_volume = 0.0;// Akinci 2012 V_b on the lattice = mass / rho0
@@ -48,6 +54,10 @@ struct Model {
 };
 
 Model make_model(const Scene& scene);
+// The offsets from one point of the initial lattice (square, or Model::hexagonal) to every lattice
+// point closer than the support, itself included: the prototype neighbourhood of the mass, V_b,
+// PCISPH's delta and DFSPH's alpha cap.
+std::vector<Vec3> lattice_offsets(const Model& m);
 
 const char* name_of(Kernel k);
 const char* name_of(ViscosityModel v);

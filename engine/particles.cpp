@@ -14,6 +14,25 @@
 namespace vksph {
 namespace {
 
+// Every point of the domain's hexagonal lattice (Model::hexagonal) from `reach` outside the domain on:
+// f(p, inside the domain).
+template <class F> void for_hex_lattice(const Model& m, double reach, F&& f) {
+  const Vec3& q = m.scene.domain.min;
+  const int nc = static_cast<int>(std::ceil(reach / m.hex_b)) + 1, nk = static_cast<int>(std::ceil(reach / m.hex_a)) + 1;
+  for (int c = -nc; c < m.hex_columns + nc; ++c)
+    for (int k = -nk; k < m.hex_rows + nk; ++k) {
+      Vec3 p{q[0] + (c + 0.5) * m.hex_b, q[1] + (k + 0.25 + 0.5 * (c & 1)) * m.hex_a, 0.0};
+      f(p, c >= 0 && c < m.hex_columns && k >= 0 && k < m.hex_rows);
+    }
+}
+
+// A point of a fluid box (closed, tolerant to round-off).
+bool in_fluid_box(const Vec3& p, const FluidBox& b, double dx) {
+  for (int a = 0; a < 2; ++a)
+    if (p[a] < b.min[a] - 1e-6 * dx || p[a] > b.max[a] + 1e-6 * dx) return false;
+  return true;
+}
+
 // Number of lattice points of spacing dx that fit in a length (tolerant to round-off).
 long lattice_count(double len, double dx) { return static_cast<long>(std::floor(len / dx + 1e-6)); }
 
@@ -340,6 +359,12 @@ std::vector<ShapeFill> fluid_fill(const Model& m) {
     f.box = true;
     f.in_obstacle.assign(no, 0);
     f.in_body.assign(s.bodies.size(), 0);
+    if (m.hexagonal) {  // the domain's hexagonal lattice points inside the box (no extent report: box = false)
+      f.box = false;
+      for_hex_lattice(m, 0.0, [&](const Vec3& p, bool inside) { f.lattice += inside && in_fluid_box(p, box, dx); });
+      out.push_back(std::move(f));
+      continue;
+    }
     f.lattice = 1;
     for (int a = 0; a < d; ++a) {
       long n = lattice_count(box.max[a] - box.min[a], dx);
@@ -391,6 +416,14 @@ ParticleSet make_fluid(const Model& m) {
   ParticleSet out;
   const bool compressed_start = solver_row(s.simulation.solver).traits.compressed_start;
   for (const auto& b : s.fluid.boxes) {
+    if (m.hexagonal) {  // the domain's hexagonal lattice points inside the box (no solids: refused)
+      for_hex_lattice(m, 0.0, [&](const Vec3& p, bool inside) {
+        if (!inside || !in_fluid_box(p, b, dx)) return;
+        out.position.push_back(p);
+        out.velocity.push_back(b.velocity);
+      });
+      continue;
+    }
     double L = b.max[0] - b.min[0];
     std::optional<TaylorGreenLattice> tg;
     if (b.taylor_green && compressed_start) tg.emplace(m, L, b.velocity_amplitude);
@@ -442,6 +475,21 @@ ParticleSet make_boundary(const Model& m) {
   const Scene& s = m.scene;
   const int d = m.dimension;
   const double dx = m.spacing;
+  if (m.hexagonal) {
+    // the domain's hexagonal lattice continued outside it, every point within the support of the domain
+    // (a closed box of walls: the scene check refuses periodic axes, open faces and solids)
+    for_hex_lattice(m, m.support, [&](const Vec3& p, bool inside) {
+      double d2 = 0;
+      for (int a = 0; a < 2; ++a) {
+        double out = std::max({s.domain.min[a] - p[a], p[a] - s.domain.max[a], 0.0});
+        d2 += out * out;
+      }
+      if (!inside && d2 < m.support * m.support) out.position.push_back(p);
+    });
+    out.body.assign(out.position.size(), 0);
+    out.velocity.assign(out.position.size(), Vec3{0, 0, 0});
+    return out;
+  }
   // Per axis: wall layers below, the interior lattice, wall layers above (periodic: interior only).
   std::vector<double> coords[3];
   std::vector<bool> outside[3];

@@ -27,6 +27,8 @@ enum class ProbeKind { pressure, velocity, height, force };
 enum class HeightDefinition { threshold, integrated };
 enum class Compression { zlib, lz4, none };
 enum class Shifting { none, fickian, transport_velocity };
+// The initial lattice of the fluid boxes and the walls (engine/particles.cpp)
+enum class Lattice { automatic, square, hexagonal };
 enum class DensityMode { summation, continuity };
 enum class DensityDiffusion { none, molteni, fourtakas };
 enum class SurfaceTensionModel { csf, becker2007 };
@@ -155,6 +157,7 @@ struct Scene {
     double speed_of_sound = 0.0;   // [m/s]; 0 = derived
     double jitter = 0.0;           // fraction of spacing
     bool hydrostatic_start = true; // compress the initial lattice to hydrostatic density
+    Lattice lattice = Lattice::automatic;  // square, hexagonal, or auto (hexagonal_lattice_unsupported)
     // Particle shifting (engine/shifting.cpp): Lind et al. 2012 / Skillen et al. 2013
     Shifting shifting = Shifting::none;
     double shifting_coefficient = 2.0;       // A of D = A h |v_i| dt (Skillen et al. 2013)
@@ -239,5 +242,20 @@ struct Scene {
     return false;
   }
 };
+
+// Why a scene cannot start from the hexagonal lattice (nullptr: it can). The lattice is fitted to the
+// domain and continued into its walls, so it needs a 2D closed box of walls filled by fluid boxes only.
+inline const char* hexagonal_lattice_unsupported(const Scene& s) {
+  if (s.simulation.dimension != 2) return "it is 2D only";
+  for (int a = 0; a < 2; ++a)
+    if (s.domain.periodic[a]) return "a periodic axis is not supported";
+  if (s.domain.open_mask() != 0) return "an open face is not supported";
+  if (!s.obstacles.empty()) return "obstacles are not supported";
+  if (!s.bodies.empty()) return "bodies are not supported";
+  if (!s.fluid.spheres.empty() || !s.fluid.meshes.empty()) return "it fills fluid boxes only";
+  for (const auto& b : s.fluid.boxes)
+    if (b.taylor_green) return "a Taylor-Green box is not supported";
+  return nullptr;
+}
 
 }  // namespace vksph

@@ -308,6 +308,19 @@ std::vector<Key> build_keys() {
                                   "below the column's top, so still water starts at rest instead of dropping "
                                   "and ringing (gravity along one axis only: with gravity off the axes it is skipped, with a warning, "
                                   "and the fluid starts at rest density; false = the plain lattice)"}));
+  k.push_back(key("fluid", "lattice", AT(s.fluid.lattice),
+                  {.allowed = {"auto", "square", "hexagonal"},
+                   .description = "the initial lattice of the fluid boxes and of the walls: square (spacing Δx), or "
+                                  "hexagonal (2D, the same number density: vertical columns b = 0.93 Δx apart, points "
+                                  "a = 1.07 Δx apart in a column, every other column raised by a/2, fitted to the "
+                                  "domain and continued into its walls; a box holds the lattice points inside it). "
+                                  "PCISPH's and DFSPH's constraint resists compression only, and a column of the "
+                                  "square lattice sliding against its neighbours makes room that gravity fills (a "
+                                  "tank at rest rings); the hexagonal lattice has the least kernel sum at its number "
+                                  "density, so no rearrangement makes room. auto = hexagonal for pcisph and dfsph "
+                                  "where the scene allows it (2D, a closed box of wall particles or reflecting walls, "
+                                  "fluid boxes only: no periodic axis, open face, obstacle, body, sphere, mesh or "
+                                  "Taylor-Green box), square otherwise"}));
   k.push_back(key("fluid", "shifting", AT(s.fluid.shifting),
                   {.allowed = {"none", "fickian", "transport_velocity"},
                    .description = "particle shifting after each step: fickian moves every particle by dr = −D ∇C, "
@@ -1139,6 +1152,15 @@ void Loader::cross_checks(const Scene& s) const {
     fail(region("fluid", 0, "density"),
          std::string("fluid.density = \"continuity\" works with simulation.solver = \"wcsph\" only, not \"") +
              solver_row(s.simulation.solver).name + "\" (its pressure solver corrects the summation density)");
+  if (s.fluid.lattice == Lattice::hexagonal) {
+    if (const char* why = hexagonal_lattice_unsupported(s))
+      fail(region("fluid", 0, "lattice"), std::string("fluid.lattice = \"hexagonal\" cannot be used here: ") + why +
+                                              ", expected fluid.lattice = \"square\" or \"auto\"");
+    if (solver_row(s.simulation.solver).traits.compressed_start)
+      fail(region("fluid", 0, "lattice"),
+           std::string("fluid.lattice = \"hexagonal\" works with simulation.solver = \"pcisph\" or \"dfsph\", not \"") +
+               solver_row(s.simulation.solver).name + "\" (its walls' rest fluid is the square lattice's)");
+  }
   if (s.fluid.shifting == Shifting::transport_velocity) transport_velocity_check(s);
   if (given("fluid", 0, "background_pressure") && s.fluid.shifting != Shifting::transport_velocity)
     fail(region("fluid", 0, "background_pressure"),

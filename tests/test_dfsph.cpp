@@ -31,6 +31,7 @@ Scene dfsph_scene(int dim, Precision prec, bool walls, double offset) {
   s.simulation.gravity = {0.3, -9.81, dim == 3 ? 0.1 : 0.0};
   s.fluid.spacing = 0.05;
   s.fluid.support = 2.0;
+  s.fluid.lattice = Lattice::square;  // the oracles' prototype neighbourhoods are the square lattice's
   s.fluid.speed_of_sound = 20;
   s.fluid.viscosity = 0;
   s.dfsph.min_iterations = 1;

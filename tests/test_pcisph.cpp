@@ -31,6 +31,7 @@ Scene pcisph_scene(int dim, Kernel k, Precision prec, int iterations) {
   s.simulation.gravity = {0.3, -9.81, dim == 3 ? 0.1 : 0.0};
   s.fluid.spacing = 0.05;
   s.fluid.support = 2.0;
+  s.fluid.lattice = Lattice::square;  // oracle_delta's prototype is the square lattice's
   s.fluid.speed_of_sound = 20;
   s.fluid.viscosity_model = ViscosityModel::laminar;
   s.fluid.viscosity = 1e-2;
