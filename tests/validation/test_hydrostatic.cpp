@@ -138,16 +138,20 @@ TEST(Validation, HydrostaticTankWcsphWithShifting) {
 // The still tank's ringing without a free surface (issue #16 item 1, #17): the same tank with its lid
 // on the water (domain.max = [0.5, 0.4], the box filled), Δx 0.02, to t = 0.3 s. An incompressible
 // fluid that fills a closed box cannot move; the issues' still-water speed bounds (PCISPH 5 %, DFSPH
-// 1 % of sqrt(g H)) apply from the first frame, and the first fluid row stays within 5 % of Δx of its
-// lattice height Δx/2 (a compression of at most η = 1 % moves it by about 1 % of Δx; it must not sink).
+// 1 % of sqrt(g H)) apply from the first frame, and the first fluid row (the particles below Δx) stays
+// within 5 % of Δx of its height at frame 0 (Δx/2 on the square lattice; a compression of at most
+// η = 1 % moves it by about 1 % of Δx; it must not sink).
 // Without gravity the same run must stay at rest: the control that shows the bounds can be met.
 // Measured when added (docs/PHYSICS.md): both at rest without gravity; with it the first row sinks to
 // 0.0054 m (PCISPH) / 0.0057 m (DFSPH), max |v| 0.44 / 0.49 m/s (22 / 25 % of sqrt(g H)): both fail.
+// With the hexagonal start (fluid.lattice = "auto"): PCISPH 0.0575 m/s (2.9 %), first row 0.0102 m
+// (0.0103 m at frame 0), passes; DFSPH 0.0749 m/s (3.8 %), fails.
 namespace {
 
 struct BoxResult {
   double max_speed = 0;   // over the frames after frame 0
   double first_row = 0;   // mean height of the particles below Δx at the last frame
+  double first_row0 = 0;  // the same at frame 0 (Δx/2 on the square lattice; the hexagonal one's columns alternate)
   int exit_code = -1;
   std::string message;
 };
@@ -165,25 +169,25 @@ BoxResult run_full_box(const std::string& solver, double g, const std::string& n
   BoxResult b;
   b.exit_code = r.exit_code;
   b.message = r.message;
-  for (int k = 1; k <= 3; ++k) {
+  for (int k = 0; k <= 3; ++k) {
     char file[64];
     std::snprintf(file, sizeof file, "/particles/frame_%06d.vtu", k);
     auto frame = io::read_vtu(o.out_dir + file);
     for (const auto& a : frame.arrays)
-      if (a.name == "velocity")
+      if (a.name == "velocity" && k > 0)
         for (size_t i = 0; i + 2 < a.real.size(); i += 3)
           b.max_speed = std::max(b.max_speed, std::sqrt(a.real[i] * a.real[i] + a.real[i + 1] * a.real[i + 1]));
-    if (k == 3) {
+    if (k == 0 || k == 3) {
       double sum = 0;
       int n = 0;
       for (size_t i = 0; i < frame.count(); ++i)
         if (frame.points[3 * i + 1] < dx) sum += frame.points[3 * i + 1], ++n;
-      b.first_row = n ? sum / n : 0;
+      (k == 0 ? b.first_row0 : b.first_row) = n ? sum / n : 0;
     }
   }
-  std::printf("%s: exit %d, max |v| %.4f m/s (%.2f %% of sqrt(g H)), first row at %.4f m (lattice %.4f m)\n",
+  std::printf("%s: exit %d, max |v| %.4f m/s (%.2f %% of sqrt(g H)), first row at %.4f m (frame 0: %.4f m)\n",
               name.c_str(), b.exit_code, b.max_speed, g > 0 ? 100 * b.max_speed / std::sqrt(g * 0.4) : 0.0,
-              b.first_row, 0.5 * dx);
+              b.first_row, b.first_row0);
   return b;
 }
 
@@ -194,7 +198,7 @@ void expect_box_at_rest(const std::string& solver, double fraction) {
   BoxResult b = run_full_box(solver, 9.81, "validation_full_box_" + solver);
   ASSERT_EQ(b.exit_code, 0) << b.message;
   EXPECT_LE(b.max_speed, fraction * std::sqrt(9.81 * 0.4));
-  EXPECT_NEAR(b.first_row, 0.01, 0.05 * 0.02) << "the first fluid row sinks towards the floor";
+  EXPECT_NEAR(b.first_row, b.first_row0, 0.05 * 0.02) << "the first fluid row sinks towards the floor";
 }
 
 }  // namespace
