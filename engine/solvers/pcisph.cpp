@@ -15,12 +15,23 @@ namespace vksph {
 
 double pcisph_delta(const Model& m) {
   const Scene& s = m.scene;
+  const int d = m.dimension;
   double g2 = 0.0;
-  for (const Vec3& r : lattice_offsets(m)) {
-    double len = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
-    if (len <= 0 || len >= m.support) continue;
-    double dw = kernel_dw(s.simulation.kernel, m.kernel, len);
-    g2 += dw * dw;
+  if (m.hexagonal) {  // the hexagonal prototype (fluid.lattice)
+    for (const Vec3& r : lattice_offsets(m)) {
+      double len = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+      if (len > 0) g2 += std::pow(kernel_dw(s.simulation.kernel, m.kernel, len), 2);
+    }
+  } else {
+    const int n = static_cast<int>(std::ceil(s.fluid.support)) + 1;
+    for (int k = (d == 3 ? -n : 0); k <= (d == 3 ? n : 0); ++k)
+      for (int j = -n; j <= n; ++j)
+        for (int i = -n; i <= n; ++i) {
+          double r = m.spacing * std::sqrt(double(i * i + j * j + k * k));
+          if (r <= 0 || r >= m.support) continue;
+          double dw = kernel_dw(s.simulation.kernel, m.kernel, r);
+          g2 += dw * dw;
+        }
   }
   const double v = m.mass / s.fluid.rest_density;
   return 1.0 / (2.0 * v * v * g2);

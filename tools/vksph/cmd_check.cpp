@@ -59,6 +59,10 @@ Command check_command() {
       std::printf("particles  %u fluid, %u boundary (%d wall layers)\n", sim.fluid_count(), sim.boundary_count(),
                   m.wall_layers);
       std::printf("spacing    %g m, support %g m (h = %g m)\n", m.spacing, m.support, m.smoothing_length);
+      if (m.hexagonal)
+        std::printf("lattice    hexagonal (fluid.lattice): %d columns %g m apart, %d points %g m apart in a column, "
+                    "odd columns raised by half\n",
+                    m.hex_columns, m.hex_b, m.hex_rows, m.hex_a);
       if (!sc.domain.open.empty()) {
         std::printf("open faces");
         for (const auto& f : sc.domain.open) std::printf(" %s", f.c_str());
