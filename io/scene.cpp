@@ -321,6 +321,7 @@ std::vector<Key> build_keys() {
                                   "where the scene allows it (2D, a closed box of wall particles or reflecting walls, "
                                   "fluid boxes only: no periodic axis, open face, obstacle, body, sphere, mesh or "
                                   "Taylor-Green box), square otherwise"}));
+  k.back().omit_default = true;  // (added later: existing scenes keep their resolved JSON and hash)
   k.push_back(key("fluid", "shifting", AT(s.fluid.shifting),
                   {.allowed = {"none", "fickian", "transport_velocity"},
                    .description = "particle shifting after each step: fickian moves every particle by dr = −D ∇C, "
