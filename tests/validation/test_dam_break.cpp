@@ -14,6 +14,7 @@
 #include <tuple>
 #include <vector>
 
+#include "engine/model.h"
 #include "engine/solver_registry.h"
 #include "io/run_dir.h"
 #include "io/scene.h"
@@ -85,7 +86,14 @@ TEST_P(DamBreak2d, FrontAgainstMartinMoyce) {
   std::snprintf(spacing, sizeof spacing, "fluid.spacing=%.17g", kColumn / n);
   FrontRun f = run_front(name, {"simulation.solver=\"" + solver + "\"", spacing});
   EXPECT_EQ(f.run.exit_code, 0) << solver << " L/" << n << " did not reach end_time: " << f.run.message;
-  EXPECT_EQ(f.run.fluid_particles, uint32_t(n * 2 * n));
+  // the column a x 2a: n x 2n particles on the square lattice; on the hexagonal one (fluid.lattice auto,
+  // PCISPH and DFSPH) the lattice points inside it, whose cells fill it to within one column and one row
+  Model m = make_model(io::load_scene_file(source_path("scenes/dam_break_2d.toml"),
+                                           {"simulation.solver=\"" + solver + "\"", spacing}));
+  if (!m.hexagonal) EXPECT_EQ(f.run.fluid_particles, uint32_t(n * 2 * n));
+  else
+    EXPECT_NEAR(f.run.fluid_particles * m.hex_a * m.hex_b, 2 * kColumn * kColumn,
+                m.hex_b * 2 * kColumn + m.hex_a * kColumn);
   EXPECT_EQ(f.lost, 0) << "no particle leaves the tank";
   ASSERT_TRUE(f.measured) << f.error;
   EXPECT_EQ(f.front.points.size(), 3u) << "Z = 1.474, 2.292, 2.995 of the a = 2.25 in series";
