@@ -10,6 +10,7 @@
 #include "engine/bodies.h"
 
 #include "engine/continuity.h"
+#include "engine/kernels.h"
 #include "engine/shifting.h"
 #include "engine/surface_tension.h"
 
@@ -90,6 +91,7 @@ PassConfig pass_config_of(const Model& m, const SolverTraits& t, const Solver& s
     cfg.spec.push_back({gpu::SPEC_WALL_FRICTION, 1u});
   for (const auto& c : solver.spec_constants()) cfg.spec.push_back(c);
   if (s.fluid.shifting == Shifting::transport_velocity) cfg.spec.push_back({gpu::SPEC_TRANSPORT_VELOCITY, 1u});
+  if (s.fluid.artificial_pressure > 0) cfg.spec.push_back({gpu::SPEC_ARTIFICIAL_PRESSURE, 1u});  // (only then)
   return cfg;
 }
 
@@ -120,6 +122,9 @@ std::vector<FieldRow> field_rows(const Solver& solver, const Model& m) {
                     .fixed_bytes = motion * m.scene.bodies.size()});
   }
   for (auto& r : surface_tension_fields()) rows.push_back(r);
+  if (m.scene.fluid.artificial_pressure > 0)  // Monaghan 2000's core: (R, 1 / W(dx)) for compute_forces
+    rows.push_back({.name = "artificial_pressure", .per = Per::fixed, .binding = gpu::B_ARTIFICIAL_PRESSURE,
+                    .fixed_bytes = 4ull * real_bytes_of(m)});
   return rows;
 }
 
@@ -168,6 +173,9 @@ Simulation::Start Simulation::start_of(gpu::Context& ctx, const Model& m, const 
       std::string_view(solver_row(s.simulation.solver).name) != "wcsph")
     throw ModelError(s.source + ": error: fluid.shifting = \"transport_velocity\" works with simulation.solver = "
                      "\"wcsph\" only, not \"" + std::string(solver_row(s.simulation.solver).name) + "\"");
+  if (s.fluid.artificial_pressure > 0 && !solver_row(s.simulation.solver).traits.pressure_force)
+    throw ModelError(s.source + ": error: fluid.artificial_pressure works with simulation.solver = \"wcsph\" only, "
+                     "not \"" + std::string(solver_row(s.simulation.solver).name) + "\"");
   if (!given) {
     // Refuse a scene that cannot fit before building its particles on the host.
     double estimate = 0;
@@ -381,6 +389,14 @@ void Simulation::upload_params() {
     gpu::SimParamsF p{};
     fill(p, [](const Vec3& v) { return gpu::Float4{float(v[0]), float(v[1]), float(v[2]), 0.0f}; });
     params_.upload(&p, sizeof p);
+  }
+  if (s.fluid.artificial_pressure > 0 && !ctx_->planning()) {
+    // Monaghan 2000: R = eps |p_EOS(0)| / rho0^2 (Tait: B; linear: k rho0), f = W(r) / W(dx)
+    const double rho0 = s.fluid.rest_density;
+    const double tension = s.fluid.eos == Eos::tait ? model_.eos_stiffness : model_.eos_stiffness * rho0;
+    const double w_dx = kernel_w(s.simulation.kernel, model_.kernel, model_.spacing);
+    auto bytes = pack_reals({s.fluid.artificial_pressure * tension / (rho0 * rho0), 1.0 / w_dx, 0.0, 0.0}, cfg_.fp64);
+    fields_["artificial_pressure"].upload(bytes.data(), bytes.size());
   }
 }
 

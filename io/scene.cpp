@@ -278,6 +278,15 @@ std::vector<Key> build_keys() {
                                   "through a wall viscosity some 70 times water's, not the physical boundary layer "
                                   "(docs/PHYSICS.md)"}));
   k.back().omit_default = true;
+  k.push_back(key("fluid", "artificial_pressure", AT(s.fluid.artificial_pressure),
+                  {.range = {0.0, 1.0, false, false},
+                   .description = "ε of a repulsive core between fluid particles closer than the spacing Δx "
+                                  "(WCSPH): Monaghan 2000's artificial pressure R f⁴, f = W(r)/W(Δx), with R = ε "
+                                  "|p_EOS(0)| / ρ0² constant and f⁴ − 1 cut at 0, so it conserves energy and does "
+                                  "not act on the rest lattice. It keeps particles that the p ≥ 0 clamp leaves "
+                                  "without pressure (lone particles, splashes: ρ < ρ0) from passing through one "
+                                  "another (Monaghan's value: 0.2); 0 = off, the pass unchanged (docs/PHYSICS.md)"}));
+  k.back().omit_default = true;
   k.push_back(key("fluid", "surface_tension", AT(s.fluid.surface_tension),
                   {.unit = "N/m", .range = kNonNegative,
                    .description = "surface tension coefficient σ (water: 0.0728), the physical one under "

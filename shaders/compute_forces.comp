@@ -9,6 +9,11 @@
 // (not calibrated against the Laplace pressure). Gather only, no atomics. Without PRESSURE_FORCE the
 // pressure term is left to the solver (PCISPH: pcisph_pressure_force). TRANSPORT_VELOCITY: the extra
 // stress of Adami et al. 2013 (shaders/glsl/transport_velocity.glsl).
+// ARTIFICIAL_PRESSURE (fluid.artificial_pressure): Monaghan 2000's term R f^n added to the pair's
+// p_i/rho_i^2 + p_j/rho_j^2 (eq. 4.5; f = W(r)/W(dx), eq. 4.4; n = 4), with R = eps |p_EOS(0)| / rho0^2
+// held constant and f^n reduced by 1 and cut at 0, so that it pushes only pairs closer than dx and is
+// the gradient of a pair potential (energy is conserved): it keeps particles the clamp leaves without
+// pressure (p >= 0 below rho0) from passing through one another.
 #include "shaders/glsl/common.glsl"
 #include "shaders/glsl/particles.glsl"
 #include "shaders/glsl/transport_velocity.glsl"
@@ -27,6 +32,15 @@ layout(std430, binding = B_BOUNDARY_PRESSURE) readonly buffer BPres { real2 boun
 layout(std430, binding = B_BOUNDARY_VELOCITY) readonly buffer BVel { real4 boundary_velocity[]; };  // BODIES_MOVE
 layout(std430, binding = B_ACCELERATION) writeonly buffer Acc { real4 acceleration[]; };
 layout(std430, binding = B_STATS) buffer StatsBuf { Stats stats; };
+layout(constant_id = SPEC_ARTIFICIAL_PRESSURE) const uint ARTIFICIAL_PRESSURE = 0u;
+layout(std430, binding = B_ARTIFICIAL_PRESSURE) readonly buffer ArtPres { real4 artificial_pressure; };  // ARTIFICIAL_PRESSURE
+
+// Monaghan 2000's R f^n of the pair, n = 4, less R and cut at 0 (zero at r >= dx).
+real repulsive_core(real rlen) {
+  real f = kernel_w(rlen) * artificial_pressure.y;
+  real f2 = f * f;
+  return artificial_pressure.x * max(f2 * f2 - 1.0, 0.0);
+}
 
 // Viscous acceleration on i from one neighbour (velocity difference vij = v_i - v_j).
 real3 viscous(real3 r, real rlen, real3 vij, real mj, real rhoi, real rhoj) {
@@ -83,7 +97,11 @@ void main() {
     if (j != i) {
       real rlen = sqrt(r2);
       real rhoj = density[j];
-      if (PRESSURE_FORCE == 1u) a_p -= P.mass * (pi_rho2 + pressure[j] / (rhoj * rhoj)) * kernel_grad(r, rlen);
+      if (PRESSURE_FORCE == 1u) {
+        real pij = pi_rho2 + pressure[j] / (rhoj * rhoj);
+        if (ARTIFICIAL_PRESSURE == 1u) pij += repulsive_core(rlen);  // (a branch: its block is bound only then)
+        a_p -= P.mass * pij * kernel_grad(r, rlen);
+      }
       if (VISCOSITY != VISCOSITY_NONE) a_v += viscous(r, rlen, vi - velocity[j].xyz, P.mass, rhoi, rhoj);
       if (SURFACE_TENSION == 1u) a_v -= P.surface_tension * (P.mass / rhoj) * kernel_w(rlen) * r;
       if (TRANSPORT_VELOCITY == 1u) a_v += transport_stress(j, kernel_grad(r, rlen), rhoi, vi, di, rhoj, velocity[j].xyz);

@@ -31,6 +31,8 @@ VKSPH_CONST SPEC_PRESSURE_FORCE = 10; // 1: compute_forces adds the pressure for
 VKSPH_CONST SPEC_WALL_DENSITY = 11;   // WALL_DENSITY_*: the density wall particles stand in for
 VKSPH_CONST SPEC_INTEGRATE_ACCELERATION = 12; // 1: integrate does v += dt a; 0: the solver already did (DFSPH)
 VKSPH_CONST SPEC_WALL_FRICTION = 13;  // 1: wall particles take part in the artificial viscosity (fluid.artificial_wall_friction)
+// Issue #16 item 5, fluid.artificial_pressure (Monaghan 2000's repulsive core, compute_forces):
+VKSPH_CONST SPEC_ARTIFICIAL_PRESSURE = 14; // 1: compute_forces adds R (f^4 - 1)+ between fluid pairs closer than dx; B_ARTIFICIAL_PRESSURE holds R, 1 / W(dx)
 // Issue #18, the transport-velocity formulation (fluid.shifting = "transport_velocity", Adami et al. 2013):
 VKSPH_CONST SPEC_TRANSPORT_VELOCITY = 16; // 1: compute_forces adds div A / rho, integrate advects with v + dt a_b
 // Bodies and open faces (issue 19):
@@ -138,6 +140,8 @@ VKSPH_CONST B_BODY_MOTION = 50;       // BodyMotion per body: the pose and veloc
 VKSPH_CONST B_BOUNDARY_ID = 51;       // uint per boundary particle (sorted): its make_boundary index
 // Continuity density (fluid.density = "continuity", engine/continuity.cpp).
 VKSPH_CONST B_DENSITY_PREVIOUS = 38; // real per fluid particle: the last step's density, in this step's sorted order
+// Artificial pressure (fluid.artificial_pressure > 0): one real4, (R = eps |p_EOS(0)| / rho0^2, 1 / W(dx), 0, 0)
+VKSPH_CONST B_ARTIFICIAL_PRESSURE = 39;
 VKSPH_CONST DENSITY_DIFFUSION_NONE = 0;
 VKSPH_CONST DENSITY_DIFFUSION_MOLTENI = 1;   // Molteni & Colagrossi 2009
 VKSPH_CONST DENSITY_DIFFUSION_FOURTAKAS = 2; // Fourtakas et al. 2019: the hydrostatic part subtracted
@@ -145,7 +149,7 @@ VKSPH_CONST DENSITY_DIFFUSION_FOURTAKAS = 2; // Fourtakas et al. 2019: the hydro
 VKSPH_CONST B_TRANSPORT_ACCELERATION = 44; // real4 per fluid particle (sorted): a_b, the background pressure's acceleration
 
 // Surface tension (fluid.surface_tension, engine/surface_tension.cpp; issue #16 item 6): bindings
-// 40-43 and spec constants 14-15 are its own. Values of SPEC_SURFACE_TENSION:
+// 40-43 and spec constant 15 are its own (14 is the artificial pressure's). Values of SPEC_SURFACE_TENSION:
 VKSPH_CONST SURFACE_TENSION_NONE = 0;
 VKSPH_CONST SURFACE_TENSION_BECKER2007 = 1; // cohesion a_i -= kappa sum_j V_j W r_ij (uncalibrated, kept for comparison)
 VKSPH_CONST SURFACE_TENSION_CSF = 2;        // continuum surface force (Brackbill et al. 1992), calibrated

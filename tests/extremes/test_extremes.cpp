@@ -7,7 +7,7 @@
 // elastic energy (E = kinetic + gravitational from the frames, in double precision, within 1 % of the
 // larger of the initial kinetic energy and M g H); a stopped run names the pass the physics blames (the
 // density error: compute_density; PCISPH's loop: pcisph_correct_pressure); two particles do not pass
-// (case 6, which fails: issue #16 item 5 is open).
+// (case 6, with fluid.artificial_pressure: issue #16 item 5).
 // Tiny 2D scenes (tens to hundreds of particles, 0.05 s) keep the suite short.
 // Case 15 (the 100 000-step hydrostatic tank, ~17 minutes) is in tests/extremes/test_long_run.cpp.
 #include <gtest/gtest.h>
@@ -62,6 +62,7 @@ struct Outcome {
   size_t inactive = 0;       // particles flagged lost (active = 0) in the last frame
   double energy_gain = 0;    // max over frames of E - E0 - elastic0, over the energy scale (below)
   std::vector<std::vector<double>> x;  // per frame: x of each particle by id (2 particles or fewer)
+  std::vector<std::vector<double>> vx; // per frame: v_x of each particle by id (2 particles or fewer)
 };
 
 // Runs, then checks what every case must hold whatever it expects: exit 0 or 1 (never 2 for a
@@ -117,10 +118,15 @@ Outcome run_case(const std::string& name, const std::string& toml, const std::ve
     if (scale > 0) o.energy_gain = std::max(o.energy_gain, (energy - e0 - elastic0) / scale);
     o.inactive = inactive;
     if (f.count() <= 2) {
-      std::vector<double> xs(f.count());
+      std::vector<double> xs(f.count()), vs(f.count());
       const auto& ids = vksph::test::point_array(f, "id");
-      for (size_t i = 0; i < f.count(); ++i) xs[size_t(ids.integer.empty() ? ids.real[i] : double(ids.integer[i]))] = f.points[3 * i];
+      for (size_t i = 0; i < f.count(); ++i) {
+        const size_t k = size_t(ids.integer.empty() ? ids.real[i] : double(ids.integer[i]));
+        xs[k] = f.points[3 * i];
+        vs[k] = (*vel)[3 * i];
+      }
       o.x.push_back(xs);
+      o.vx.push_back(vs);
     }
     size_t bad = 0;
     for (double x : f.points) bad += !std::isfinite(x);
@@ -207,27 +213,38 @@ TEST(Extremes, OneParticle) {
   expect(o, Expect::stable);
 }
 
-// 6. Two particles head-on at 1 m/s without gravity. A lone particle's density is m W(0) = 0.45 rho0 and
-// two together reach at most 0.9 rho0, so the Tait pressure, clamped at 0 below rho0, never pushes and
-// they pass through one another unchanged. Physically they must not pass (issue #16 item 5), so that is
-// asserted here, and this case FAILS until the model keeps particles in tension apart (docs/PHYSICS.md:
-// Monaghan 2000's artificial pressure made them bounce but the inviscid box gained 112 % energy; a
-// clamp only at free surfaces cannot help, two lone particles are at a free surface). Energy: none gained.
-void expect_no_pass(const Outcome& o) {
-  ASSERT_GE(o.x.size(), 2u);
-  for (size_t f = 0; f < o.x.size(); ++f)
+// 6. Two particles head-on at 1 m/s without gravity or viscosity (the tank's default: no viscosity pass).
+// A lone particle's density is m W(0) = 0.45 rho0 and two together reach at most 0.9 rho0, so the Tait
+// pressure, clamped at 0 below rho0, never pushes: without more they pass through one another unchanged
+// (measured: x 0.055 -> 0.135 and 0.145 -> 0.065 m at t = 0.04 -> 0.08 s, both still at 1 m/s). Issue #16
+// item 5: they must not pass. fluid.artificial_pressure = 0.2 (Monaghan 2000's artificial pressure as a
+// repulsive core inside dx, R = eps B / rho0^2 constant: a pair potential U >= 0, zero beyond dx) keeps
+// them apart. The physical bounds asserted: momentum stays 0 (v0 = -v1: no external force along x);
+// the kinetic energy never exceeds its start (the core's U >= 0 is the only other store, 0 at the
+// start), so |v| <= 1 m/s within the energy tolerance (1 %: |v| <= 1.005); and, energy conserved with
+// nothing to dissipate it, the pair leaves as it came: at t = 0.08 s each recedes at 1 m/s within 2 %.
+void expect_bounce(const Outcome& o, const std::string& name) {
+  ASSERT_EQ(o.x.size(), 9u);
+  for (size_t f = 0; f < o.x.size(); ++f) {
+    std::printf("%s frame %zu: x %.5f %.5f m, v_x %+.5f %+.5f m/s\n", name.c_str(), f, o.x[f][0], o.x[f][1],
+                o.vx[f][0], o.vx[f][1]);
     EXPECT_LT(o.x[f][0], o.x[f][1]) << "frame " << f << ": the particles passed through one another";
+    EXPECT_NEAR(o.vx[f][0] + o.vx[f][1], 0.0, 1e-6) << "frame " << f << ": momentum stays 0";
+    EXPECT_LE(std::abs(o.vx[f][0]), std::sqrt(1.01)) << "frame " << f << ": no kinetic energy gained";
+  }
+  EXPECT_NEAR(o.vx.back()[0], -1.0, 0.02) << "the pair bounces back elastically";
+  EXPECT_NEAR(o.vx.back()[1], 1.0, 0.02);
 }
 
 TEST(Extremes, TwoParticlesHeadOn) {
   auto o = run_case("two_head_on", kTank,
-                    {"simulation.gravity=[0.0, 0.0]", "fluid.speed_of_sound=20.0",
+                    {"simulation.gravity=[0.0, 0.0]", "fluid.speed_of_sound=20.0", "simulation.end_time=0.08",
+                     "fluid.artificial_pressure=0.2",
                      "fluid.box[0]={min=[0.05, 0.1], max=[0.06, 0.11], velocity=[1.0, 0.0]}",
                      "fluid.box[1]={min=[0.14, 0.1], max=[0.15, 0.11], velocity=[-1.0, 0.0]}"});
   EXPECT_EQ(o.run.fluid_particles, 2u);
-  expect(o, Expect::stable);
-  EXPECT_LE(o.last_max_speed, 1.0 + 1e-3) << "no energy gained";
-  expect_no_pass(o);
+  expect(o, Expect::stable, 0.08);
+  expect_bounce(o, "two_head_on");
 }
 
 // 7. All particles in one grid cell (support = 12 spacings: the 10 x 10 block spans less than one
@@ -319,7 +336,7 @@ TEST(Extremes, LargestNRefusedCleanly) {
 
 // 14. 3D versions (10 x 10 x 10 particles at 0.02 m in a 0.2 m box): fixed dt ten times the CFL
 // limit gains energy, the half-spacing overlap stops at the guard; cfl = 1 is stable; two particles
-// head-on must not pass (fails, case 6).
+// head-on do not pass (case 6).
 const char* kBox3d = R"(
 [simulation]
 dimension = 3
@@ -351,12 +368,13 @@ TEST(Extremes, ThreeDimensional) {
                           {"fluid.box[1]={min=[0.01, 0.01, 0.01], max=[0.11, 0.11, 0.11]}"});
   expect(overlap, Expect::guard_stops);
   auto pair = run_case("3d_two_head_on", kBox3d,
-                       {"simulation.gravity=[0.0, 0.0, 0.0]", "fluid.speed_of_sound=20.0",
+                       {"simulation.gravity=[0.0, 0.0, 0.0]", "fluid.speed_of_sound=20.0", "simulation.end_time=0.08",
+                        "fluid.artificial_pressure=0.2",
                         "fluid.box[0]={min=[0.04, 0.1, 0.1], max=[0.06, 0.12, 0.12], velocity=[1.0, 0.0, 0.0]}",
                         "fluid.box[1]={min=[0.14, 0.1, 0.1], max=[0.16, 0.12, 0.12], velocity=[-1.0, 0.0, 0.0]}"});
   EXPECT_EQ(pair.run.fluid_particles, 2u);
-  expect(pair, Expect::stable);
-  expect_no_pass(pair);  // fails until issue #16 item 5 is done (case 6)
+  expect(pair, Expect::stable, 0.08);
+  expect_bounce(pair, "3d_two_head_on");  // as case 6
 }
 
 // 14, continued: 3D versions of 3, 4, 5, 7, 9 and 11 in the same 3D box (c derived: 14 m/s).
