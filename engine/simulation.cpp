@@ -321,6 +321,9 @@ void Simulation::bind_fluid(gpu::Bindings& f) const {
   // compute_forces and integrate declare the transport velocity's a_b, read only under
   // SPEC_TRANSPORT_VELOCITY; without it the slot holds the acceleration array (never read there)
   if (!f.bound(gpu::B_TRANSPORT_ACCELERATION)) f.bind(gpu::B_TRANSPORT_ACCELERATION, fields_["acceleration"]);
+  // compute_forces declares the artificial pressure's block, read only under SPEC_ARTIFICIAL_PRESSURE;
+  // without it the slot holds the acceleration array (never read there)
+  if (!f.bound(gpu::B_ARTIFICIAL_PRESSURE)) f.bind(gpu::B_ARTIFICIAL_PRESSURE, fields_["acceleration"]);
   grid_.bind(f);
 }
 

@@ -61,7 +61,7 @@ CoreExpected core_oracle(const Model& m, const std::vector<Vec3>& x) {
   const Scene& s = m.scene;
   const int d = m.dimension;
   const double H = s.fluid.support * s.fluid.spacing, dx = s.fluid.spacing, rho0 = s.fluid.rest_density;
-  const double c = s.fluid.speed_of_sound, mass = rho0 * std::pow(dx, d);
+  const double c = s.fluid.speed_of_sound, mass = m.mass;
   const double tension = s.fluid.eos == Eos::tait ? rho0 * c * c / 7 : rho0 * c * c;  // |p_EOS(0)|
   const double R = s.fluid.artificial_pressure * tension / (rho0 * rho0);
   const Kernel k = s.simulation.kernel;
