@@ -150,6 +150,7 @@ struct Scene {
     double artificial_alpha = 0.0;
     bool artificial_wall_friction = false;  // walls in the artificial viscosity (Akinci et al. 2012, eq. 11)
     double artificial_pressure = 0.0;       // eps of Monaghan 2000's repulsive core (issue #16 item 5); 0 = off
+    double adhesion = 0.0;                  // beta of the walls' adhesion (Akinci, Akinci & Teschner 2013); 0 = off
     double surface_tension = 0.0;  // [N/m]
     SurfaceTensionModel surface_tension_model = SurfaceTensionModel::csf;  // engine/surface_tension.cpp
     Eos eos = Eos::tait;

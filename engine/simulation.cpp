@@ -91,7 +91,10 @@ PassConfig pass_config_of(const Model& m, const SolverTraits& t, const Solver& s
     cfg.spec.push_back({gpu::SPEC_WALL_FRICTION, 1u});
   for (const auto& c : solver.spec_constants()) cfg.spec.push_back(c);
   if (s.fluid.shifting == Shifting::transport_velocity) cfg.spec.push_back({gpu::SPEC_TRANSPORT_VELOCITY, 1u});
-  if (s.fluid.artificial_pressure > 0) cfg.spec.push_back({gpu::SPEC_ARTIFICIAL_PRESSURE, 1u});  // (only then)
+  // only when one is on, so the other scenes' pipelines are what they were
+  const uint32_t pair = (s.fluid.artificial_pressure > 0 ? gpu::PAIR_ARTIFICIAL_PRESSURE : 0u) |
+                        (s.fluid.adhesion > 0 && m.boundary_particles ? gpu::PAIR_ADHESION : 0u);
+  if (pair) cfg.spec.push_back({gpu::SPEC_PAIR_FORCES, pair});
   return cfg;
 }
 
@@ -122,9 +125,9 @@ std::vector<FieldRow> field_rows(const Solver& solver, const Model& m) {
                     .fixed_bytes = motion * m.scene.bodies.size()});
   }
   for (auto& r : surface_tension_fields()) rows.push_back(r);
-  if (m.scene.fluid.artificial_pressure > 0)  // Monaghan 2000's core: (R, 1 / W(dx)) for compute_forces
-    rows.push_back({.name = "artificial_pressure", .per = Per::fixed, .binding = gpu::B_ARTIFICIAL_PRESSURE,
-                    .fixed_bytes = 4ull * real_bytes_of(m)});
+  if (m.scene.fluid.artificial_pressure > 0 || (m.scene.fluid.adhesion > 0 && m.boundary_particles))
+    rows.push_back({.name = "pair_forces", .per = Per::fixed, .binding = gpu::B_PAIR_FORCES,
+                    .fixed_bytes = 4ull * real_bytes_of(m)});  // the constants of SPEC_PAIR_FORCES' terms
   return rows;
 }
 
@@ -321,9 +324,11 @@ void Simulation::bind_fluid(gpu::Bindings& f) const {
   // compute_forces and integrate declare the transport velocity's a_b, read only under
   // SPEC_TRANSPORT_VELOCITY; without it the slot holds the acceleration array (never read there)
   if (!f.bound(gpu::B_TRANSPORT_ACCELERATION)) f.bind(gpu::B_TRANSPORT_ACCELERATION, fields_["acceleration"]);
-  // compute_forces declares the artificial pressure's block, read only under SPEC_ARTIFICIAL_PRESSURE;
-  // without it the slot holds the acceleration array (never read there)
-  if (!f.bound(gpu::B_ARTIFICIAL_PRESSURE)) f.bind(gpu::B_ARTIFICIAL_PRESSURE, fields_["acceleration"]);
+  // compute_forces and add_surface_tension declare the pair forces' block, read only under
+  // SPEC_PAIR_FORCES, and add_surface_tension the colour gradient, read only under CSF; without them
+  // the slots hold the acceleration array (never read there)
+  if (!f.bound(gpu::B_PAIR_FORCES)) f.bind(gpu::B_PAIR_FORCES, fields_["acceleration"]);
+  if (!f.bound(gpu::B_COLOUR_GRADIENT)) f.bind(gpu::B_COLOUR_GRADIENT, fields_["acceleration"]);
   grid_.bind(f);
 }
 
@@ -393,13 +398,15 @@ void Simulation::upload_params() {
     fill(p, [](const Vec3& v) { return gpu::Float4{float(v[0]), float(v[1]), float(v[2]), 0.0f}; });
     params_.upload(&p, sizeof p);
   }
-  if (s.fluid.artificial_pressure > 0 && !ctx_->planning()) {
-    // Monaghan 2000: R = eps |p_EOS(0)| / rho0^2 (Tait: B; linear: k rho0), f = W(r) / W(dx)
-    const double rho0 = s.fluid.rest_density;
+  if (fields_.has("pair_forces") && !ctx_->planning()) {
+    // Monaghan 2000: R = eps |p_EOS(0)| / rho0^2 (Tait: B; linear: k rho0), f = W(r) / W(dx);
+    // Akinci, Akinci & Teschner 2013, eq. 7: A's normalisation 0.007 / H^3.25 (2D: / H^2.25), times beta
+    const double rho0 = s.fluid.rest_density, H = model_.support;
     const double tension = s.fluid.eos == Eos::tait ? model_.eos_stiffness : model_.eos_stiffness * rho0;
     const double w_dx = kernel_w(s.simulation.kernel, model_.kernel, model_.spacing);
-    auto bytes = pack_reals({s.fluid.artificial_pressure * tension / (rho0 * rho0), 1.0 / w_dx, 0.0, 0.0}, cfg_.fp64);
-    fields_["artificial_pressure"].upload(bytes.data(), bytes.size());
+    const double adhesion = s.fluid.adhesion * 0.007 / std::pow(H, model_.dimension + 0.25);
+    auto bytes = pack_reals({s.fluid.artificial_pressure * tension / (rho0 * rho0), 1.0 / w_dx, adhesion, 0.0}, cfg_.fp64);
+    fields_["pair_forces"].upload(bytes.data(), bytes.size());
   }
 }
 

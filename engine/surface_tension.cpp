@@ -21,9 +21,11 @@ std::vector<FieldRow> surface_tension_fields() {
 }
 
 void record_surface_tension(const StepEnv& e, const gpu::StepPush& p) {
-  if (surface_tension_mode(e.model) != gpu::SURFACE_TENSION_CSF) return;
-  e.dispatch("compute_colour_gradient", p, e.fluid_count);  // grad c = sum_j V grad W: the normals
-  e.dispatch("add_surface_tension", p, e.fluid_count);      // a += sigma kappa grad c / (rho C)
+  const bool csf = surface_tension_mode(e.model) == gpu::SURFACE_TENSION_CSF;
+  const bool adhesion = e.model.scene.fluid.adhesion > 0 && e.model.boundary_particles;
+  if (csf) e.dispatch("compute_colour_gradient", p, e.fluid_count);  // grad c = sum_j V grad W: the normals
+  // a += sigma kappa grad c / (rho C) (CSF), and the walls' adhesion -beta sum_b Psi_b A r / |r|
+  if (csf || adhesion) e.dispatch("add_surface_tension", p, e.fluid_count);
 }
 
 double csf_column_sum(const Model& m) {

@@ -18,7 +18,8 @@ std::vector<FieldRow> surface_tension_fields();
 
 // Right after compute_forces (at the positions the grid was built for): compute_colour_gradient, then
 // add_surface_tension adds the force to the acceleration; nothing unless the scene uses CSF
-// (Becker & Teschner's cohesion is compute_forces' own term).
+// (Becker & Teschner's cohesion is compute_forces' own term) or fluid.adhesion > 0 with wall particles
+// (then add_surface_tension alone, without CSF, adds the walls' adhesion).
 void record_surface_tension(const StepEnv& e, const gpu::StepPush& p);
 
 // F: what the force's local column sum C_i is on the rest lattice (docs/PHYSICS.md): the sum over the rows of a flat surface of the rest lattice (normal along an axis) of V0 |grad c|

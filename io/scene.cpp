@@ -287,6 +287,15 @@ std::vector<Key> build_keys() {
                                   "without pressure (lone particles, splashes: ρ < ρ0) from passing through one "
                                   "another (Monaghan's value: 0.2); 0 = off, the pass unchanged (docs/PHYSICS.md)"}));
   k.back().omit_default = true;
+  k.push_back(key("fluid", "adhesion", AT(s.fluid.adhesion),
+                  {.unit = "m⁴/(kg s²)", .range = kNonNegative,
+                   .description = "β of the walls' adhesion (Akinci, Akinci & Teschner 2013, eq. 6-7): with wall "
+                                  "particles every fluid particle within the support H of a wall, obstacle or body "
+                                  "particle b is drawn to it, a_i = −β Σ_b ψ_b A(r) r̂, ψ_b = ρ0 V_b, A(r) = "
+                                  "0.007 / H^3.25 (−4r²/H + 6r − 2H)^¼ for H/2 < r ≤ H (2D: / H^2.25), so the "
+                                  "fluid wets the walls (with surface tension a drop spreads); added by "
+                                  "add_surface_tension, which then runs also without CSF; 0 = off, no pass"}));
+  k.back().omit_default = true;
   k.push_back(key("fluid", "surface_tension", AT(s.fluid.surface_tension),
                   {.unit = "N/m", .range = kNonNegative,
                    .description = "surface tension coefficient σ (water: 0.0728), the physical one under "

@@ -32,14 +32,15 @@ layout(std430, binding = B_BOUNDARY_PRESSURE) readonly buffer BPres { real2 boun
 layout(std430, binding = B_BOUNDARY_VELOCITY) readonly buffer BVel { real4 boundary_velocity[]; };  // BODIES_MOVE
 layout(std430, binding = B_ACCELERATION) writeonly buffer Acc { real4 acceleration[]; };
 layout(std430, binding = B_STATS) buffer StatsBuf { Stats stats; };
-layout(constant_id = SPEC_ARTIFICIAL_PRESSURE) const uint ARTIFICIAL_PRESSURE = 0u;
-layout(std430, binding = B_ARTIFICIAL_PRESSURE) readonly buffer ArtPres { real4 artificial_pressure; };  // ARTIFICIAL_PRESSURE
+layout(constant_id = SPEC_PAIR_FORCES) const uint PAIR_FORCES = 0u;
+layout(std430, binding = B_PAIR_FORCES) readonly buffer PairForces { real4 pair_forces; };  // PAIR_FORCES != 0
+const bool ARTIFICIAL_PRESSURE = (PAIR_FORCES & PAIR_ARTIFICIAL_PRESSURE) != 0u;
 
 // Monaghan 2000's R f^n of the pair, n = 4, less R and cut at 0 (zero at r >= dx).
 real repulsive_core(real rlen) {
-  real f = kernel_w(rlen) * artificial_pressure.y;
+  real f = kernel_w(rlen) * pair_forces.y;
   real f2 = f * f;
-  return artificial_pressure.x * max(f2 * f2 - 1.0, 0.0);
+  return pair_forces.x * max(f2 * f2 - 1.0, 0.0);
 }
 
 // Viscous acceleration on i from one neighbour (velocity difference vij = v_i - v_j).
@@ -99,7 +100,7 @@ void main() {
       real rhoj = density[j];
       if (PRESSURE_FORCE == 1u) {
         real pij = pi_rho2 + pressure[j] / (rhoj * rhoj);
-        if (ARTIFICIAL_PRESSURE == 1u) pij += repulsive_core(rlen);  // (a branch: its block is bound only then)
+        if (ARTIFICIAL_PRESSURE) pij += repulsive_core(rlen);  // (a branch: its block is bound only then)
         a_p -= P.mass * pij * kernel_grad(r, rlen);
       }
       if (VISCOSITY != VISCOSITY_NONE) a_v += viscous(r, rlen, vi - velocity[j].xyz, P.mass, rhoi, rhoj);

@@ -31,8 +31,10 @@ VKSPH_CONST SPEC_PRESSURE_FORCE = 10; // 1: compute_forces adds the pressure for
 VKSPH_CONST SPEC_WALL_DENSITY = 11;   // WALL_DENSITY_*: the density wall particles stand in for
 VKSPH_CONST SPEC_INTEGRATE_ACCELERATION = 12; // 1: integrate does v += dt a; 0: the solver already did (DFSPH)
 VKSPH_CONST SPEC_WALL_FRICTION = 13;  // 1: wall particles take part in the artificial viscosity (fluid.artificial_wall_friction)
-// Issue #16 item 5, fluid.artificial_pressure (Monaghan 2000's repulsive core, compute_forces):
-VKSPH_CONST SPEC_ARTIFICIAL_PRESSURE = 14; // 1: compute_forces adds R (f^4 - 1)+ between fluid pairs closer than dx; B_ARTIFICIAL_PRESSURE holds R, 1 / W(dx)
+// Issue #16 items 5 and 6, short-range pair forces whose constants are B_PAIR_FORCES (PAIR_* bits):
+VKSPH_CONST SPEC_PAIR_FORCES = 14;    // PAIR_* bits; 0: none (fluid.artificial_pressure, fluid.adhesion)
+VKSPH_CONST PAIR_ARTIFICIAL_PRESSURE = 1u; // compute_forces: R (f^4 - 1)+ between fluid pairs closer than dx (Monaghan 2000)
+VKSPH_CONST PAIR_ADHESION = 2u;            // add_surface_tension: the walls' adhesion (Akinci, Akinci & Teschner 2013)
 // Issue #18, the transport-velocity formulation (fluid.shifting = "transport_velocity", Adami et al. 2013):
 VKSPH_CONST SPEC_TRANSPORT_VELOCITY = 16; // 1: compute_forces adds div A / rho, integrate advects with v + dt a_b
 // Bodies and open faces (issue 19):
@@ -140,8 +142,8 @@ VKSPH_CONST B_BODY_MOTION = 50;       // BodyMotion per body: the pose and veloc
 VKSPH_CONST B_BOUNDARY_ID = 51;       // uint per boundary particle (sorted): its make_boundary index
 // Continuity density (fluid.density = "continuity", engine/continuity.cpp).
 VKSPH_CONST B_DENSITY_PREVIOUS = 38; // real per fluid particle: the last step's density, in this step's sorted order
-// Artificial pressure (fluid.artificial_pressure > 0): one real4, (R = eps |p_EOS(0)| / rho0^2, 1 / W(dx), 0, 0)
-VKSPH_CONST B_ARTIFICIAL_PRESSURE = 39;
+// Pair forces (SPEC_PAIR_FORCES != 0): one real4, (R = eps |p_EOS(0)| / rho0^2, 1 / W(dx), beta 0.007 / H^(d + 1/4), 0)
+VKSPH_CONST B_PAIR_FORCES = 39;
 VKSPH_CONST DENSITY_DIFFUSION_NONE = 0;
 VKSPH_CONST DENSITY_DIFFUSION_MOLTENI = 1;   // Molteni & Colagrossi 2009
 VKSPH_CONST DENSITY_DIFFUSION_FOURTAKAS = 2; // Fourtakas et al. 2019: the hydrostatic part subtracted
