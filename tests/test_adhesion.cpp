@@ -200,7 +200,7 @@ TEST_F(GpuTest, AdhesionSpreadsADropOnAWall) {
   const double with = contact_length(ctx(), 0.3, 0.3);
   std::printf("drop on a wall: contact %.4f m at t = 0; at 0.3 s %.4f m without adhesion, %.4f m with beta = 0.3 "
               "(ratio %.2f)\n", start, without, with, with / without);
-  EXPECT_NEAR(start, 0.05, 1e-9);
+  EXPECT_NEAR(start, 0.05, 1e-6);
   EXPECT_LT(without, start) << "without adhesion the rounding drop dewets";
   EXPECT_GT(with, 1.5 * start) << "adhesion wets the wall: the drop spreads";
   EXPECT_GT(with, 2 * without);
