@@ -257,6 +257,11 @@ Model make_model(const Scene& s) {
     }
   }
 
+  // Monaghan 2000's core is a term of compute_forces' pressure force, which only WCSPH has
+  if (s.fluid.artificial_pressure > 0 && !solver_row(s.simulation.solver).traits.pressure_force)
+    fail(s, "fluid.artificial_pressure works with simulation.solver = \"wcsph\" only, not \"" +
+                std::string(solver_row(s.simulation.solver).name) + "\"");
+
   // The hydrostatic start needs gravity along one axis (engine/particles.cpp); say when it is skipped.
   int gravity_axes = 0;
   for (int a = 0; a < d; ++a) gravity_axes += s.simulation.gravity[a] != 0.0;

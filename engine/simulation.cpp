@@ -176,9 +176,6 @@ Simulation::Start Simulation::start_of(gpu::Context& ctx, const Model& m, const 
       std::string_view(solver_row(s.simulation.solver).name) != "wcsph")
     throw ModelError(s.source + ": error: fluid.shifting = \"transport_velocity\" works with simulation.solver = "
                      "\"wcsph\" only, not \"" + std::string(solver_row(s.simulation.solver).name) + "\"");
-  if (s.fluid.artificial_pressure > 0 && !solver_row(s.simulation.solver).traits.pressure_force)
-    throw ModelError(s.source + ": error: fluid.artificial_pressure works with simulation.solver = \"wcsph\" only, "
-                     "not \"" + std::string(solver_row(s.simulation.solver).name) + "\"");
   if (!given) {
     // Refuse a scene that cannot fit before building its particles on the host.
     double estimate = 0;

@@ -150,12 +150,12 @@ TEST_F(GpuTest, ArtificialPressureOnlyWhenAskedAndOnlyUnderWcsph) {
     for (double eps : {0.0, 0.2}) {
       Scene s = core_scene(2, Kernel::cubic_spline, Precision::float32, Walls::particles, 0.0, eps);
       s.simulation.solver = solver_id(row.name);
-      Model m = make_model(s);
       const bool wcsph = std::string_view(row.name) == "wcsph";
       if (eps > 0 && !wcsph) {
-        EXPECT_THROW({ Simulation sim(ctx(), m); }, ModelError) << row.name;
+        EXPECT_THROW(make_model(s), ModelError) << row.name;
         continue;
       }
+      Model m = make_model(s);
       Plan p = make_plan(m, 100, 50, ctx().workgroup_size());
       Scene off = s;
       off.fluid.artificial_pressure = 0;

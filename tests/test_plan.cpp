@@ -51,6 +51,8 @@ std::vector<std::vector<std::string>> variants_of(const Scene& base) {
   v.push_back({"fluid.shifting=\"fickian\""});
   v.push_back({"fluid.shifting=\"transport_velocity\""});  // confined scenes only (others refuse it)
   v.push_back({"fluid.density=\"continuity\"", "fluid.density_diffusion=\"fourtakas\""});
+  v.push_back({"fluid.artificial_pressure=0.2"});  // WCSPH scenes only (the others refuse it)
+  v.push_back({"fluid.adhesion=0.3"});
   return v;
 }
 
