@@ -216,13 +216,15 @@ TEST(Extremes, OneParticle) {
 // 6. Two particles head-on at 1 m/s without gravity or viscosity (the tank's default: no viscosity pass).
 // A lone particle's density is m W(0) = 0.45 rho0 and two together reach at most 0.9 rho0, so the Tait
 // pressure, clamped at 0 below rho0, never pushes: without more they pass through one another unchanged
-// (measured: x 0.055 -> 0.135 and 0.145 -> 0.065 m at t = 0.04 -> 0.08 s, both still at 1 m/s). Issue #16
+// (measured: x 0.055 -> 0.135 m and 0.145 -> 0.065 m from t = 0 to 0.08 s, at 1 m/s throughout). Issue #16
 // item 5: they must not pass. fluid.artificial_pressure = 0.2 (Monaghan 2000's artificial pressure as a
 // repulsive core inside dx, R = eps B / rho0^2 constant: a pair potential U >= 0, zero beyond dx) keeps
 // them apart. The physical bounds asserted: momentum stays 0 (v0 = -v1: no external force along x);
 // the kinetic energy never exceeds its start (the core's U >= 0 is the only other store, 0 at the
 // start), so |v| <= 1 m/s within the energy tolerance (1 %: |v| <= 1.005); and, energy conserved with
-// nothing to dissipate it, the pair leaves as it came: at t = 0.08 s each recedes at 1 m/s within 2 %.
+// nothing to dissipate it, the pair leaves as it came: at t = 0.08 s each recedes at 1 m/s within 2 %
+// (measured: they turn 0.855 dx apart and leave at 1.0045 m/s, +0.9 % kinetic energy from the time step;
+// 3D: 1.0022 m/s).
 void expect_bounce(const Outcome& o, const std::string& name) {
   ASSERT_EQ(o.x.size(), 9u);
   for (size_t f = 0; f < o.x.size(); ++f) {
@@ -237,11 +239,15 @@ void expect_bounce(const Outcome& o, const std::string& name) {
 }
 
 TEST(Extremes, TwoParticlesHeadOn) {
-  auto o = run_case("two_head_on", kTank,
-                    {"simulation.gravity=[0.0, 0.0]", "fluid.speed_of_sound=20.0", "simulation.end_time=0.08",
-                     "fluid.artificial_pressure=0.2",
-                     "fluid.box[0]={min=[0.05, 0.1], max=[0.06, 0.11], velocity=[1.0, 0.0]}",
-                     "fluid.box[1]={min=[0.14, 0.1], max=[0.15, 0.11], velocity=[-1.0, 0.0]}"});
+  std::vector<std::string> pair = {"simulation.gravity=[0.0, 0.0]", "fluid.speed_of_sound=20.0", "simulation.end_time=0.08",
+                                   "fluid.box[0]={min=[0.05, 0.1], max=[0.06, 0.11], velocity=[1.0, 0.0]}",
+                                   "fluid.box[1]={min=[0.14, 0.1], max=[0.15, 0.11], velocity=[-1.0, 0.0]}"};
+  // the control: without the core nothing acts and they pass through one another unchanged
+  auto bare = run_case("two_head_on_bare", kTank, pair);
+  ASSERT_EQ(bare.x.size(), 9u);
+  EXPECT_GT(bare.x.back()[0], bare.x.back()[1]) << "without fluid.artificial_pressure the pair passes";
+  pair.push_back("fluid.artificial_pressure=0.2");
+  auto o = run_case("two_head_on", kTank, pair);
   EXPECT_EQ(o.run.fluid_particles, 2u);
   expect(o, Expect::stable, 0.08);
   expect_bounce(o, "two_head_on");
