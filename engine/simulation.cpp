@@ -10,6 +10,7 @@
 #include "engine/bodies.h"
 
 #include "engine/continuity.h"
+#include "engine/kernels.h"
 #include "engine/shifting.h"
 #include "engine/surface_tension.h"
 
@@ -92,6 +93,10 @@ PassConfig pass_config_of(const Model& m, const SolverTraits& t, const Solver& s
   for (const auto& c : solver.spec_constants()) cfg.spec.push_back(c);
   if (s.fluid.shifting == Shifting::transport_velocity) cfg.spec.push_back({gpu::SPEC_TRANSPORT_VELOCITY, 1u});
   if (m.neighbour_lists) cfg.spec.push_back({gpu::SPEC_NEIGHBOUR_LISTS, 1u});
+  // only when one is on, so the other scenes' pipelines are what they were
+  const uint32_t pair = (s.fluid.artificial_pressure > 0 ? gpu::PAIR_ARTIFICIAL_PRESSURE : 0u) |
+                        (s.fluid.adhesion > 0 && m.boundary_particles ? gpu::PAIR_ADHESION : 0u);
+  if (pair) cfg.spec.push_back({gpu::SPEC_PAIR_FORCES, pair});
   return cfg;
 }
 
@@ -135,6 +140,9 @@ std::vector<FieldRow> field_rows(const Solver& solver, const Model& m) {
     rows.push_back({.name = "step_neighbour_count_unused", .per = Per::fixed,
                     .binding = gpu::B_STEP_NEIGHBOUR_COUNT, .fixed_bytes = 16});
   }
+  if (m.scene.fluid.artificial_pressure > 0 || (m.scene.fluid.adhesion > 0 && m.boundary_particles))
+    rows.push_back({.name = "pair_forces", .per = Per::fixed, .binding = gpu::B_PAIR_FORCES,
+                    .fixed_bytes = 4ull * real_bytes_of(m)});  // the constants of SPEC_PAIR_FORCES' terms
   return rows;
 }
 
@@ -332,6 +340,11 @@ void Simulation::bind_fluid(gpu::Bindings& f) const {
   // without them the slots hold the acceleration array (never read there)
   for (uint32_t b : {gpu::B_BODY_REST_OFFSET, gpu::B_BODY_REFERENCE, gpu::B_BODY_MOTION})
     if (!f.bound(b)) f.bind(b, fields_["acceleration"]);
+  // compute_forces and add_surface_tension declare the pair forces' block, read only under
+  // SPEC_PAIR_FORCES, and add_surface_tension the colour gradient, read only under CSF; without them
+  // the slots hold the acceleration array (never read there)
+  if (!f.bound(gpu::B_PAIR_FORCES)) f.bind(gpu::B_PAIR_FORCES, fields_["acceleration"]);
+  if (!f.bound(gpu::B_COLOUR_GRADIENT)) f.bind(gpu::B_COLOUR_GRADIENT, fields_["acceleration"]);
   grid_.bind(f);
 }
 
@@ -422,6 +435,16 @@ void Simulation::upload_params() {
     gpu::SimParamsF p{};
     fill(p, [](const Vec3& v) { return gpu::Float4{float(v[0]), float(v[1]), float(v[2]), 0.0f}; });
     params_.upload(&p, sizeof p);
+  }
+  if (fields_.has("pair_forces") && !ctx_->planning()) {
+    // Monaghan 2000: R = eps |p_EOS(0)| / rho0^2 (Tait: B; linear: k rho0), f = W(r) / W(dx);
+    // Akinci, Akinci & Teschner 2013, eq. 7: A's normalisation 0.007 / H^3.25 (2D: / H^2.25), times beta
+    const double rho0 = s.fluid.rest_density, H = model_.support;
+    const double tension = s.fluid.eos == Eos::tait ? model_.eos_stiffness : model_.eos_stiffness * rho0;
+    const double w_dx = kernel_w(s.simulation.kernel, model_.kernel, model_.spacing);
+    const double adhesion = s.fluid.adhesion * 0.007 / std::pow(H, model_.dimension + 0.25);
+    auto bytes = pack_reals({s.fluid.artificial_pressure * tension / (rho0 * rho0), 1.0 / w_dx, adhesion, 0.0}, cfg_.fp64);
+    fields_["pair_forces"].upload(bytes.data(), bytes.size());
   }
 }
 
