@@ -1201,6 +1201,11 @@ void Loader::cross_checks(const Scene& s) const {
          "fluid.density_diffusion has no effect with fluid.density = \"summation\", expected fluid.density = "
          "\"continuity\" with it");
 
+  if (s.fluid.adhesion > 0 && s.domain.boundary != BoundaryMode::particles)
+    fail(region("fluid", 0, "adhesion"),
+         "fluid.adhesion pulls the fluid towards wall particles and has no effect with domain.boundary = "
+         "\"reflect\", expected domain.boundary = \"particles\" with it");
+
   if (s.dfsph.min_iterations > s.dfsph.max_iterations)
     fail(region("dfsph", 0, given("dfsph", 0, "min_iterations") ? "min_iterations" : "max_iterations"),
          "dfsph.min_iterations (" + std::to_string(s.dfsph.min_iterations) + ") is above dfsph.max_iterations (" +

@@ -205,3 +205,36 @@ TEST_F(GpuTest, AdhesionSpreadsADropOnAWall) {
   EXPECT_GT(with, 1.5 * start) << "adhesion wets the wall: the drop spreads";
   EXPECT_GT(with, 2 * without);
 }
+
+// Bad input: adhesion without wall particles would do nothing; the scene is refused with one line
+// naming the file, line and column of the key (exit 2 at the CLI).
+TEST(AdhesionScene, RefusedWithoutWallParticles) {
+  const std::string text = R"([simulation]
+dimension = 2
+end_time = 0.1
+
+[fluid]
+spacing = 0.02
+adhesion = 0.3
+
+[[fluid.box]]
+min = [0.0, 0.0]
+max = [0.2, 0.2]
+
+[domain]
+min = [0.0, 0.0]
+max = [0.5, 0.5]
+)";
+  auto error_of = [&](const std::vector<std::string>& sets) -> std::string {
+    try {
+      io::load_scene_text(text, "bad.toml", sets);
+    } catch (const io::SceneError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_EQ(error_of({}), "") << "with wall particles (the default) it is accepted";
+  const std::string msg = error_of({"domain.boundary=\"reflect\""});
+  EXPECT_EQ(msg.rfind("bad.toml:7:12: error: fluid.adhesion pulls the fluid towards wall particles", 0), 0u) << msg;
+  EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+}
