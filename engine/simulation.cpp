@@ -127,18 +127,12 @@ std::vector<FieldRow> field_rows(const Solver& solver, const Model& m) {
                     .fixed_bytes = motion * m.scene.bodies.size()});
   }
   for (auto& r : surface_tension_fields()) rows.push_back(r);
-  // simulation.neighbour_lists (shaders/glsl/neighbour_lists.glsl); without them 16-byte stand-ins at
-  // the two bindings the loops declare but do not reach under SPEC_NEIGHBOUR_LISTS = 0
+  // simulation.neighbour_lists (shaders/glsl/neighbour_lists.glsl)
   if (m.neighbour_lists) {
     rows.push_back({.name = "step_neighbours", .elem = Elem::u32, .binding = gpu::B_STEP_NEIGHBOURS,
                     .repeat = m.neighbour_capacity});
     rows.push_back({.name = "step_neighbour_count", .elem = Elem::u32, .binding = gpu::B_STEP_NEIGHBOUR_COUNT,
                     .repeat = 2});
-  } else {
-    rows.push_back({.name = "step_neighbours_unused", .per = Per::fixed, .binding = gpu::B_STEP_NEIGHBOURS,
-                    .fixed_bytes = 16});
-    rows.push_back({.name = "step_neighbour_count_unused", .per = Per::fixed,
-                    .binding = gpu::B_STEP_NEIGHBOUR_COUNT, .fixed_bytes = 16});
   }
   if (m.scene.fluid.artificial_pressure > 0 || (m.scene.fluid.adhesion > 0 && m.boundary_particles))
     rows.push_back({.name = "pair_forces", .per = Per::fixed, .binding = gpu::B_PAIR_FORCES,
@@ -345,6 +339,11 @@ void Simulation::bind_fluid(gpu::Bindings& f) const {
   // the slots hold the acceleration array (never read there)
   if (!f.bound(gpu::B_PAIR_FORCES)) f.bind(gpu::B_PAIR_FORCES, fields_["acceleration"]);
   if (!f.bound(gpu::B_COLOUR_GRADIENT)) f.bind(gpu::B_COLOUR_GRADIENT, fields_["acceleration"]);
+  // the loops declare the step's neighbour lists (and DFSPH's wall passes their walls' lists), read
+  // only under SPEC_NEIGHBOUR_LISTS; without them the slots hold the acceleration array (never read there)
+  for (uint32_t b : {gpu::B_STEP_NEIGHBOURS, gpu::B_STEP_NEIGHBOUR_COUNT, gpu::B_DFSPH_WALL_NEIGHBOURS,
+                     gpu::B_DFSPH_WALL_NEIGHBOUR_COUNT})
+    if (!f.bound(b)) f.bind(b, fields_["acceleration"]);
   grid_.bind(f);
 }
 

@@ -189,7 +189,8 @@ TEST_F(GpuTest, ParticlesWhoseNeighboursOverflowTheirSlotsReadTheGrid) {
 }
 
 // The pass and its two buffers exist only where the lists are on (auto and on), and
-// DFSPH's wall lists with them; otherwise 16-byte stand-ins hold the bindings the loops declare.
+// DFSPH's wall lists with them; otherwise no list memory at all (the bindings the loops declare
+// hold an existing array, never read there).
 TEST(NeighbourListsPlan, PassAndBuffersOnlyWhereTheListsAreOn) {
   auto recorded = [](const Plan& p, const char* pass = "build_neighbour_lists") {
     std::string all = " ";
@@ -219,10 +220,10 @@ TEST(NeighbourListsPlan, PassAndBuffersOnlyWhereTheListsAreOn) {
         EXPECT_EQ(m.neighbour_capacity, 56u) << "1.5 x the 33 lattice points inside a support of 2 spacings, to 8";
         EXPECT_GE(bytes_of(p, "step_neighbours"), int64_t(4) * 56 * 1000);
         EXPECT_GE(bytes_of(p, "step_neighbour_count"), int64_t(8) * 1000);
-        EXPECT_EQ(bytes_of(p, "step_neighbours_unused"), -1);
       } else {
         EXPECT_EQ(bytes_of(p, "step_neighbours"), -1);
-        EXPECT_EQ(bytes_of(p, "step_neighbours_unused"), 16);
+        EXPECT_EQ(bytes_of(p, "step_neighbour_count"), -1);
+        EXPECT_EQ(bytes_of(p, "dfsph_wall_neighbours"), -1);
       }
     }
   // a support this wide (an extremes case) leaves auto on the grid; "on" says what it would cost

@@ -36,10 +36,6 @@ class Dfsph final : public Solver {
     auto wall_lists = [](const FieldScope& s) {
       return s.boundary > 0 && s.model.boundary_particles && s.model.scene.dfsph.wall_constraint && s.model.neighbour_lists;
     };
-    auto no_wall_lists = [](const FieldScope& s) {
-      return !(s.boundary > 0 && s.model.boundary_particles && s.model.scene.dfsph.wall_constraint &&
-               s.model.neighbour_lists);
-    };
     return {
         {.name = "dfsph_factor", .elem = Elem::real, .binding = gpu::B_DFSPH_FACTOR},
         {.name = "dfsph_kappa", .elem = Elem::real, .binding = gpu::B_DFSPH_KAPPA},
@@ -64,15 +60,12 @@ class Dfsph final : public Solver {
         {.name = "dfsph_wall_kappa_unused", .per = Per::fixed, .binding = gpu::B_DFSPH_WALL_KAPPA, .fixed_bytes = 16,
          .exists = no_wall_constraint},
         // with simulation.neighbour_lists: each listed wall particle's fluid neighbours (build_wall_neighbour_lists;
-        // rows per boundary particle, of which the first wall_count_ are used), else 16-byte stand-ins
+        // rows per boundary particle, of which the first wall_count_ are used); without, Simulation::bind_fluid
+        // fills the bindings the wall passes declare
         {.name = "dfsph_wall_neighbours", .elem = Elem::u32, .per = Per::boundary,
          .binding = gpu::B_DFSPH_WALL_NEIGHBOURS, .exists = wall_lists, .repeat = capacity_},
         {.name = "dfsph_wall_neighbour_count", .elem = Elem::u32, .per = Per::boundary,
          .binding = gpu::B_DFSPH_WALL_NEIGHBOUR_COUNT, .exists = wall_lists, .repeat = 2},
-        {.name = "dfsph_wall_neighbours_unused", .per = Per::fixed, .binding = gpu::B_DFSPH_WALL_NEIGHBOURS,
-         .fixed_bytes = 16, .exists = no_wall_lists},
-        {.name = "dfsph_wall_neighbour_count_unused", .per = Per::fixed,
-         .binding = gpu::B_DFSPH_WALL_NEIGHBOUR_COUNT, .fixed_bytes = 16, .exists = no_wall_lists},
     };
   }
 
